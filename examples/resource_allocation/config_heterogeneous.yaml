@@ -1,0 +1,26 @@
+# Example 1 of the paper (resource allocation, n = 4, m = 4).  See README.md.
+network: network.yaml
+problem: problem.yaml
+# Same as config.yaml but with a different gamma for each real agent.  With one gamma
+# for all agents (gamma: auto) the decentralised rule fires every agent together every
+# gamma seconds (docs ALGORITHM.md 4.1), i.e. it is periodic sampling; heterogeneous
+# gammas are what makes the synchronisation rule (cause "sync") and the cascade appear.
+# The values are fractions of the admissible bound (about 0.040 at cost_scale 0.03;
+# etopt_sim --validate prints it); constraints keep gamma auto, r_min = 0.5 gamma.
+seed: 1
+simulation:
+  t_end: 10.0
+  output_dt: 0.01
+  lagrangian: augmented
+  # cost_scale multiplies every f_i (same minimiser).  Here the slow mode is the dual one
+  # (mu), whose rate falls like 1/curvature: with rho(C^T C) normalised to 1 the slowest
+  # time constant of the continuous primal-dual flow is about 70 s at cost_scale 1 and
+  # about 2.2 s at 0.03 (the best value; linearisation eigenvalues), so 0.03 lets the
+  # run settle well within t_end = 10.  The minimiser (0.7, 0.3, 0.3, 0.7) is unchanged.
+  cost_scale: 0.03
+  trigger:
+    rule: decentralized
+    gamma: {x11: 0.036, x12: 0.028, x21: 0.020, x22: 0.032}
+    r_min: auto
+output:
+  dir: out_heterogeneous

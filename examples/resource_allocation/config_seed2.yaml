@@ -1,0 +1,20 @@
+# Example 1 of the paper (resource allocation, n = 4, m = 4).  See README.md.
+network: network.yaml
+problem: problem.yaml
+seed: 2                      # second draw of the model errors (da, dbv) in network.yaml
+simulation:
+  t_end: 10.0
+  output_dt: 0.01
+  lagrangian: augmented
+  # cost_scale multiplies every f_i (same minimiser).  Here the slow mode is the dual one
+  # (mu), whose rate falls like 1/curvature: with rho(C^T C) normalised to 1 the slowest
+  # time constant of the continuous primal-dual flow is about 70 s at cost_scale 1 and
+  # about 2.2 s at 0.03 (the best value; linearisation eigenvalues), so 0.03 lets the
+  # run settle well within t_end = 10.  The minimiser (0.7, 0.3, 0.3, 0.7) is unchanged.
+  cost_scale: 0.03
+  trigger:
+    rule: decentralized
+    gamma: auto
+    r_min: auto
+output:
+  dir: out_seed2
