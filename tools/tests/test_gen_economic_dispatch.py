@@ -167,7 +167,8 @@ class Example2FilesTest(unittest.TestCase):
         self.assertEqual(regular['scenario'], self.config['scenario'])
 
     def test_merged_costs(self):
-        text = open(os.path.join(self.base, 'problem.yaml')).read()
+        with open(os.path.join(self.base, 'problem.yaml')) as handle:
+            text = handle.read()
         pattern = re.compile(r"# a=(\S+) a'=(\S+) b=(\S+) b'=(\S+) c=(\S+) c'=(\S+) "
                              r"Pd=(\S+)\n  (g\d+):")
         found = pattern.findall(text)

@@ -1,0 +1,197 @@
+// etopt/agent.hpp - Agent<Plant, Observer>: one real agent of Algorithm 1.
+//
+// Optimisation layer: y_i with dy_i/dt = g_i(y~, mu~) [decentral.dynamic], constant between
+// the broadcasts that change g_i, so y_i is a straight line between kinks; y~_i is its last
+// broadcast value.
+// Physical layer: the uncertain plant [dynamic] driven by the LADRC law [controller] through
+// the extended state observer [e_definition], tracking y_i. Local state
+//     s = [x_i, e^_i, ebar^_i, y_i],
+// stepped by its own Boost.Odeint runge_kutta_dopri5 dense-output stepper. A change of g_i is
+// a kink of the plant's input: set_rate() advances the stepper to the kink (dense output),
+// then re-initialises it, so no step straddles a jump of the right-hand side.
+// Algorithm 1's initialisation: y_i(0) = x_i(0), e^_i(0) = ebar^_i(0) = 0.
+//
+// Used by Driver, or on its own in a controller: set_rate() when a neighbour's broadcast
+// changes g_i, broadcast() when the trigger fires, advance_to() / control() for the plant.
+#pragma once
+
+#include <array>
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+#include <cstddef>
+#include <sstream>
+#include <string>
+#include <utility>
+
+#include "etopt/detail/broadcast_line.hpp"
+#include "etopt/error.hpp"
+#include "etopt/ladrc_observer.hpp"
+
+namespace etopt {
+
+/// Tolerances of the physical layer's adaptive stepper.
+struct IntegratorSettings {
+  double rel_tol = 1e-8;
+  double abs_tol = 1e-10;
+  double max_dt = 0.0;  ///< 0: no limit
+};
+
+template <class Plant, class Observer = LadrcObserver<double>>
+class Agent {
+ public:
+  using State = std::array<double, 4>;  ///< x, e_hat, ebar_hat, y
+  using PlantType = Plant;
+  using ObserverType = Observer;
+
+  Agent(std::string name, Plant plant, Observer observer, double x0)
+      : name_(std::move(name)), plant_(std::move(plant)), observer_(std::move(observer)),
+        line_(x0), state_{x0, 0.0, 0.0, x0} {
+    if (!std::isfinite(x0))
+      throw invalid_model(name_ + ": initial state x0 = " + std::to_string(x0) + " is not finite");
+  }
+
+  const std::string& name() const noexcept { return name_; }
+  const Plant& plant() const noexcept { return plant_; }
+  const Observer& observer() const noexcept { return observer_; }
+
+  // ---- optimisation layer ---------------------------------------------------------------
+  double y(double t) const noexcept { return line_.value(t); }
+  /// g_i currently in force.
+  double rate() const noexcept { return line_.rate(); }
+  double rate_since() const noexcept { return line_.rate_since(); }
+  double tilde() const noexcept { return line_.tilde(); }
+  double error(double t) const noexcept { return line_.error(t); }
+  double last_broadcast() const noexcept { return line_.last_broadcast(); }
+  std::size_t broadcasts() const noexcept { return line_.broadcasts(); }
+  double min_interval() const noexcept { return line_.min_interval(); }
+  /// Broadcasts at t: y~ := y(t). Returns the value sent.
+  double broadcast(double t) noexcept { return line_.broadcast(t); }
+
+  /// Restarts the optimisation-layer line at (t, y) with zero slope; for drivers that
+  /// integrate y elsewhere (the continuous baseline).
+  void reset_line(double t, double y) noexcept { line_.reset(t, y); }
+
+  /// dy/dt = g from t on. With the physical layer on, the plant is first advanced to t under
+  /// the old g and its stepper restarted there.
+  void set_rate(double t, double g) {
+    if (physical_) {
+      State s = advance_to(t);
+      s[3] = line_.value(t);
+      line_.set_rate(t, g);
+      stepper_.initialize(s, t, next_dt());
+      started_ = true;
+    } else {
+      line_.set_rate(t, g);
+    }
+  }
+
+  // ---- physical layer -------------------------------------------------------------------
+  /// Turns on the plant/observer simulation from time t0 (state as constructed).
+  void enable_physical(const IntegratorSettings& settings, double t0 = 0.0) {
+    namespace odeint = boost::numeric::odeint;
+    settings_ = settings;
+    stepper_ = settings.max_dt > 0
+                   ? odeint::make_dense_output(settings.abs_tol, settings.rel_tol, settings.max_dt,
+                                               odeint::runge_kutta_dopri5<State>())
+                   : odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
+                                               odeint::runge_kutta_dopri5<State>());
+    physical_ = true;
+    dt_guess_ = 0.1 * observer_.eps();
+    if (settings.max_dt > 0 && dt_guess_ > settings.max_dt) dt_guess_ = settings.max_dt;
+    stepper_.initialize(state_, t0, dt_guess_);
+    started_ = true;
+  }
+  bool physical() const noexcept { return physical_; }
+
+  /// The local state at time t (not before the last kink or query): steps the dense-output
+  /// stepper as far as needed and interpolates.
+  const State& advance_to(double t) {
+    if (!physical_) {
+      state_ = {line_.value(t), 0.0, 0.0, line_.value(t)};
+      return state_;
+    }
+    try {
+      while (stepper_.current_time() < t) {
+        stepper_.do_step(System{this});
+        ++steps_;
+        check_finite(stepper_.current_state(), stepper_.current_time());
+      }
+    } catch (const boost::numeric::odeint::odeint_error& e) {
+      std::ostringstream os;
+      os.precision(17);
+      os << name_ << ": the stepper cannot make progress near t = " << stepper_.current_time()
+         << " (" << e.what() << "); likely cause: eps = " << observer_.eps()
+         << " too small for the tolerances or max_dt";
+      throw numerical_failure(os.str(), name_, stepper_.current_time());
+    }
+    if (t == stepper_.current_time())
+      state_ = stepper_.current_state();
+    else
+      stepper_.calc_state(t, state_);
+    state_[3] = line_.value(t);
+    return state_;
+  }
+
+  /// u = (alpha e^ - ebar^ - p(e^ + y) + p(y)) / b for a local state s at time t.
+  double control(const State& s, double t) const {
+    return observer_.control(plant_, s[3], s[1], s[2], t);
+  }
+
+  /// Right-hand side of the local closed loop with dy/dt = g.
+  void rhs(const State& s, State& ds, double t, double g) const {
+    const double u = control(s, t);
+    ds[0] = plant_.rate(s[0], u, t);
+    observer_.derivatives(plant_, s[0], s[3], s[1], s[2], u, t, ds[1], ds[2]);
+    ds[3] = g;
+    ++rhs_evaluations_;
+  }
+
+  std::size_t rhs_evaluations() const noexcept { return rhs_evaluations_; }
+  std::size_t steps() const noexcept { return steps_; }
+
+  /// Replaces the physical state (e.g. the monolithic continuous baseline writes back here).
+  void set_state(const State& s) noexcept { state_ = s; }
+  const State& state() const noexcept { return state_; }
+
+ private:
+  struct System {
+    const Agent* agent;
+    void operator()(const State& s, State& ds, double t) const {
+      agent->rhs(s, ds, t, agent->line_.rate());
+    }
+  };
+  using Stepper = typename boost::numeric::odeint::result_of::make_dense_output<
+      boost::numeric::odeint::runge_kutta_dopri5<State>>::type;
+
+  double next_dt() const {
+    double dt = started_ ? stepper_.current_time_step() : dt_guess_;
+    if (!(dt > 0) || !std::isfinite(dt)) dt = dt_guess_;
+    return dt;
+  }
+  void check_finite(const State& s, double t) const {
+    for (double v : s)
+      if (!std::isfinite(v)) {
+        std::ostringstream os;
+        os.precision(17);
+        os << name_ << ": non-finite physical state at t = " << t << " (x = " << s[0]
+           << ", e_hat = " << s[1] << ", ebar_hat = " << s[2]
+           << "); likely cause: eps too small for the step size, or an unstable plant";
+        throw numerical_failure(os.str(), name_, t);
+      }
+  }
+
+  std::string name_;
+  Plant plant_;
+  Observer observer_;
+  detail::BroadcastLine<double> line_;
+  State state_;
+  Stepper stepper_;
+  IntegratorSettings settings_;
+  double dt_guess_ = 1e-3;
+  bool physical_ = false;
+  bool started_ = false;
+  std::size_t steps_ = 0;
+  mutable std::size_t rhs_evaluations_ = 0;
+};
+
+}  // namespace etopt

@@ -1,0 +1,1002 @@
+// etopt/driver.hpp - the simulation driver of Algorithm 1.
+//
+// Two layers, one-way coupling (ARCHITECTURE.md):
+// - the optimisation layer (y, mu) is a discrete-event system: its right-hand side depends on
+//   broadcast values only, so y and mu are straight lines between broadcasts and trigger
+//   instants are roots of functions that are piecewise linear in t. Each agent's next instant
+//   is located by bisection (bracketed around the closed-form prediction, or by marching when
+//   no prediction is available) to DriverOptions::event_tol and kept in an indexed heap;
+// - the physical layer is n independent small ODEs (Agent): a broadcast that changes g_i is a
+//   kink of agent i's input; only that agent's stepper is stopped (dense output) and
+//   restarted. Agents that nothing touches are not stepped until a sample needs them.
+// A broadcast by agent j costs work proportional to the agents whose g it changes (the rows
+// of j and their members) - never O(n) unless a row has O(n) members. Residuals C_l y~ - d_l
+// are kept incrementally and recomputed exactly after |row| incremental updates.
+//
+// Instant semantics (ALGORITHM.md 4.1): at t* every agent whose rule fires broadcasts; g is
+// recomputed for the affected agents; rule (ii) and the sync rule (i) are re-tested for the
+// agents that did not broadcast yet at t*, and so on to a fixed point (each agent broadcasts
+// at most once per instant). Broadcasts are reported in round order, real agents before
+// virtual ones, each in index order, with their cause.
+//
+// The continuous baseline (gamma = 0) has no events: it integrates y, mu and every agent's
+// physical state as one ODE (the only monolithic path, by nature of the rule).
+//
+// The library does no I/O: results reach the caller through an observer with
+//   on_sample(double t, SampleView& view)    at every output time (view.agent(i) is lazy)
+//   on_broadcast(const Broadcast& b)         every broadcast, in order
+//   on_warning(const std::string& text)      model warnings (once, at the start of run)
+//   on_scenario(double t, SampleView& view, const ScenarioChange& c)  just before a change
+// Derive from NullObserver and hide what you need.
+#pragma once
+
+#include <algorithm>
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "etopt/agent.hpp"
+#include "etopt/detail/indexed_heap.hpp"
+#include "etopt/error.hpp"
+#include "etopt/graph.hpp"
+#include "etopt/ladrc_observer.hpp"
+#include "etopt/problem.hpp"
+#include "etopt/trigger.hpp"
+#include "etopt/virtual_agent.hpp"
+
+namespace etopt {
+
+enum class Lagrangian { augmented, regular };
+
+struct DriverOptions {
+  Lagrangian lagrangian = Lagrangian::augmented;
+  bool physical = true;               ///< false: optimisation layer only
+  bool require_compatibility = true;  ///< false: an incompatible C is a warning, not an error
+  IntegratorSettings integrator;      ///< the physical layer's tolerances
+  double event_tol = 1e-12;           ///< trigger instants are located to this many seconds
+  bool predict_roots = true;          ///< false: bracket by marching only (pure bisection)
+};
+
+/// One broadcast: agent index a (real: a < n, virtual: a = n + l), its cause and value.
+struct Broadcast {
+  double t;
+  Index agent;
+  bool is_virtual;
+  BroadcastCause cause;
+  double value;
+  int round;  ///< cascade round within the instant, from 1
+};
+
+/// What a sample shows of one real agent.
+struct AgentSample {
+  double x, y, y_tilde, u, e_hat, ebar_hat;
+};
+
+/// A timed change (ALGORITHM.md 4.5).
+struct ScenarioChange {
+  enum class Kind { rhs_value, rhs_scale, cost, disconnect };
+  double at = 0.0;
+  Kind kind = Kind::rhs_value;
+  Index index = 0;             ///< constraint (rhs_*) or agent (cost)
+  double value = 0.0;          ///< new raw rhs, or the scale factor
+  std::optional<Cost> cost;    ///< the new cost (cost)
+  std::vector<Index> agents;   ///< leaving agents (disconnect)
+  std::string label;           ///< for messages, e.g. "scenario[2] (t = 4)"
+
+  static ScenarioChange rhs_value(double at, Index l, double v) {
+    ScenarioChange c;
+    c.at = at, c.kind = Kind::rhs_value, c.index = l, c.value = v;
+    return c;
+  }
+  static ScenarioChange rhs_scale(double at, Index l, double s) {
+    ScenarioChange c;
+    c.at = at, c.kind = Kind::rhs_scale, c.index = l, c.value = s;
+    return c;
+  }
+  static ScenarioChange cost_change(double at, Index i, Cost cost) {
+    ScenarioChange c;
+    c.at = at, c.kind = Kind::cost, c.index = i, c.cost = std::move(cost);
+    return c;
+  }
+  static ScenarioChange disconnect(double at, std::vector<Index> agents) {
+    ScenarioChange c;
+    c.at = at, c.kind = Kind::disconnect, c.agents = std::move(agents);
+    return c;
+  }
+};
+
+/// The state at a sample or scenario time. agent(i) advances agent i lazily.
+class SampleView {
+ public:
+  virtual ~SampleView() = default;
+  virtual double time() const = 0;
+  virtual Index n() const = 0;
+  virtual Index m() const = 0;
+  virtual AgentSample agent(Index i) = 0;
+  virtual double mu(Index l) const = 0;
+  virtual double mu_tilde(Index l) const = 0;
+  virtual bool agent_active(Index i) const = 0;
+};
+
+/// An observer that ignores everything; derive from it and hide what you need.
+struct NullObserver {
+  void on_sample(double /*t*/, SampleView& /*view*/) {}
+  void on_broadcast(const Broadcast& /*b*/) {}
+  void on_warning(const std::string& /*text*/) {}
+  void on_scenario(double /*t*/, SampleView& /*view*/, const ScenarioChange& /*change*/) {}
+};
+
+template <class Plant, class Observer = LadrcObserver<double>>
+class Driver {
+ public:
+  using AgentType = Agent<Plant, Observer>;
+
+  Driver(Problem problem, Graph graph, Trigger<double> trigger, std::vector<AgentType> agents,
+         DriverOptions options = {})
+      : problem_(std::move(problem)), graph_(std::move(graph)),
+        aug_(graph_, problem_.C()), trigger_(std::move(trigger)), agents_(std::move(agents)),
+        options_(options), virt_(static_cast<std::size_t>(problem_.m())),
+        heap_(static_cast<std::size_t>(problem_.n() + problem_.m())) {
+    const Index n = problem_.n(), m = problem_.m();
+    if (static_cast<Index>(agents_.size()) != n)
+      throw invalid_model("driver: " + std::to_string(agents_.size()) + " agents given, expected n = " +
+                          std::to_string(n) + " (one per cost)");
+    if (graph_.size() != n)
+      throw invalid_model("driver: graph has " + std::to_string(graph_.size()) +
+                          " nodes, expected n = " + std::to_string(n));
+    if (!graph_.connected())
+      throw invalid_model("communication graph is not connected; the algorithm needs a connected graph");
+    if (!(options_.event_tol > 0 && std::isfinite(options_.event_tol)))
+      throw invalid_model("event_tol = " + num(options_.event_tol) + " must be finite and > 0");
+    if (trigger_.uses_threshold_family() &&
+        static_cast<Index>(trigger_.params().gamma.size()) != n + m)
+      throw invalid_model("trigger has " + std::to_string(trigger_.params().gamma.size()) +
+                          " gamma values, expected n + m = " + std::to_string(n + m));
+    for (const auto& w : problem_.warnings()) warnings_.push_back(w);
+    if (options_.lagrangian == Lagrangian::augmented) {
+      if (auto miss = problem_.first_missing_edge(graph_)) {
+        const auto [l, j, k] = *miss;
+        std::string msg = "constraint " + problem_.constraint_name(l) + " couples " +
+                          problem_.agent_name(j) + " and " + problem_.agent_name(k) +
+                          ", which are not adjacent in the communication graph (C is not "
+                          "compatible with G); the augmented Lagrangian needs edge [" +
+                          problem_.agent_name(j) + ", " + problem_.agent_name(k) +
+                          "]: add it, or use lagrangian: regular";
+        if (options_.require_compatibility)
+          throw invalid_model(msg + ", or require_compatibility: false");
+        warnings_.push_back("compatibility: " + msg +
+                            "; running anyway (require_compatibility: false): agents use values "
+                            "of non-neighbours");
+      }
+    }
+    gamma_bound_ = admissible_gamma(problem_.M_lo(), problem_.M_hi());
+    kappa_bound_ = admissible_kappa(problem_.M_lo(), problem_.M_hi());
+    check_trigger_admissible();
+    for (Index i = 0; i < n; ++i) {
+      const auto& a = agents_[static_cast<std::size_t>(i)];
+      const double L = a.plant().lipschitz(), rb = a.plant().rho_b();
+      if (!std::isnan(L)) {
+        const auto c = a.observer().condition(L, std::isnan(rb) ? 0.0 : rb, a.plant().gain());
+        if (!c.holds) {
+          std::ostringstream os;
+          os.precision(6);
+          os << "observer: " << a.name() << ": the paper's sufficient condition (L_p + rho_b/|b|) k2 = "
+             << c.lhs << " < L(k1, k2) = " << c.L
+             << " does not hold (it is sufficient, not necessary)";
+          warnings_.push_back(os.str());
+        }
+      }
+    }
+    agent_active_.assign(static_cast<std::size_t>(n), 1);
+    row_active_.assign(static_cast<std::size_t>(m), 1);
+    fired_.assign(static_cast<std::size_t>(n + m), 0);
+    stamp_.assign(static_cast<std::size_t>(n + m), 0);
+    touched_stamp_.assign(static_cast<std::size_t>(n + m), 0);
+    delta_.assign(static_cast<std::size_t>(n + m), 0.0);
+    cause_.assign(static_cast<std::size_t>(n + m), BroadcastCause::threshold);
+    resid_.assign(static_cast<std::size_t>(m), 0.0);
+    resid_updates_.assign(static_cast<std::size_t>(m), 0);
+    rebuild_structure();
+  }
+
+  /// Adds a timed change; changes run in time order (stable for equal times).
+  void schedule(ScenarioChange change) {
+    if (!std::isfinite(change.at) || change.at <= 0.0)
+      throw invalid_model("scenario change at t = " + num(change.at) + " must be at a finite time > 0");
+    if (change.label.empty()) change.label = "scenario change at t = " + num(change.at);
+    auto pos = std::upper_bound(scenario_.begin() + static_cast<std::ptrdiff_t>(next_scenario_),
+                                scenario_.end(), change.at,
+                                [](double t, const ScenarioChange& c) { return t < c.at; });
+    scenario_.insert(pos, std::move(change));
+  }
+
+  /// Runs from the current time to t_end, sampling every output_dt (<= 0: no samples).
+  template <class Obs>
+  void run(double t_end, double output_dt, Obs& obs) {
+    if (!(std::isfinite(t_end) && t_end > t_))
+      throw invalid_model("t_end = " + num(t_end) + " must be finite and > the current time " + num(t_));
+    horizon_ = t_end;
+    if (!started_)
+      for (const auto& w : warnings_) obs.on_warning(w);
+    if (trigger_.rule() == TriggerRule::continuous) {
+      run_continuous(t_end, output_dt, obs);
+      return;
+    }
+    if (!started_) initialise(obs);
+    View view(*this);
+    std::size_t k = first_sample_index(output_dt);
+    for (;;) {
+      const double ts = sample_time(k, output_dt, t_end);
+      const double t_ev = next_event_time();
+      const double t_sc = next_scenario_ < scenario_.size() ? scenario_[next_scenario_].at
+                                                            : std::numeric_limits<double>::infinity();
+      const double T = std::min(t_ev, t_sc);
+      if (ts <= t_end && ts < T) {
+        view.t = ts;
+        obs.on_sample(ts, view);
+        ++k;
+        continue;
+      }
+      if (T > t_end) break;
+      if (t_sc <= t_ev + options_.event_tol) {
+        apply_scenario(t_sc, obs);
+      } else if (trigger_.uses_threshold_family()) {
+        instant(t_ev, obs);
+      } else {
+        global_instant(t_ev, obs);
+      }
+    }
+    t_ = t_end;
+    sampled_upto_ = t_end;
+  }
+
+  // ---- results ---------------------------------------------------------------------------
+  Index n() const noexcept { return problem_.n(); }
+  Index m() const noexcept { return problem_.m(); }
+  double time() const noexcept { return t_; }
+  /// The problem in force (after the timed changes applied so far).
+  const Problem& problem() const noexcept { return problem_; }
+  const Graph& graph() const noexcept { return graph_; }
+  const Trigger<double>& trigger() const noexcept { return trigger_; }
+  const DriverOptions& options() const noexcept { return options_; }
+  const std::vector<std::string>& warnings() const noexcept { return warnings_; }
+  double gamma_bound() const noexcept { return gamma_bound_; }
+  double kappa_bound() const noexcept { return kappa_bound_; }
+  const AgentType& agent(Index i) const { return agents_[static_cast<std::size_t>(i)]; }
+  const VirtualAgent<double>& virtual_agent(Index l) const { return virt_[static_cast<std::size_t>(l)]; }
+  bool agent_active(Index i) const { return agent_active_[static_cast<std::size_t>(i)] != 0; }
+  bool constraint_active(Index l) const { return row_active_[static_cast<std::size_t>(l)] != 0; }
+  /// Broadcast count of agent a (real a < n, virtual n + l).
+  std::size_t broadcasts(Index a) const {
+    return a < n() ? agent(a).broadcasts() : virtual_agent(a - n()).broadcasts();
+  }
+  double min_interval(Index a) const {
+    return a < n() ? agent(a).min_interval() : virtual_agent(a - n()).min_interval();
+  }
+  std::size_t broadcasts_total() const {
+    std::size_t s = 0;
+    for (Index a = 0; a < n() + m(); ++a) s += broadcasts(a);
+    return s;
+  }
+  std::size_t rhs_evaluations() const {
+    std::size_t s = continuous_rhs_;
+    for (const auto& a : agents_) s += a.rhs_evaluations();
+    return s;
+  }
+  /// Agent i at time t >= every earlier query (advances its physical layer).
+  AgentSample sample(Index i, double t) {
+    auto& a = agents_[static_cast<std::size_t>(i)];
+    AgentSample s{};
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    if (trigger_.rule() == TriggerRule::continuous && started_) {
+      const auto c = continuous_state_of(i);
+      s.y = c[3];
+      s.y_tilde = c[3];
+      if (options_.physical) {
+        s.x = c[0], s.e_hat = c[1], s.ebar_hat = c[2];
+        s.u = a.control(c, t);
+      } else {
+        s.x = s.y, s.u = s.e_hat = s.ebar_hat = nan;
+      }
+      return s;
+    }
+    s.y = a.y(t);
+    s.y_tilde = a.tilde();
+    if (options_.physical) {
+      auto st = a.advance_to(t);
+      s.x = st[0], s.e_hat = st[1], s.ebar_hat = st[2];
+      s.u = a.control(st, t);
+    } else {
+      s.x = s.y, s.u = s.e_hat = s.ebar_hat = nan;
+    }
+    return s;
+  }
+  double mu(Index l, double t) const {
+    if (trigger_.rule() == TriggerRule::continuous && started_)
+      return cz_[static_cast<std::size_t>(n() + l)];
+    return virtual_agent(l).mu(t);
+  }
+  double mu_tilde(Index l) const {
+    if (trigger_.rule() == TriggerRule::continuous && started_)
+      return cz_[static_cast<std::size_t>(n() + l)];
+    return virtual_agent(l).tilde();
+  }
+  /// The KKT optimum of the problem in force; disconnected agents at their frozen y.
+  const KktSolution& optimum() {
+    if (!optimum_) {
+      Eigen::VectorXd fixed = Eigen::VectorXd::Zero(n());
+      for (Index i = 0; i < n(); ++i)
+        if (!agent_active(i)) fixed[i] = current_y(i);
+      optimum_ = problem_.optimum(fixed);
+    }
+    return *optimum_;
+  }
+
+ private:
+  struct View final : SampleView {
+    explicit View(Driver& d) : driver(d) {}
+    Driver& driver;
+    double t = 0.0;
+    double time() const override { return t; }
+    Index n() const override { return driver.n(); }
+    Index m() const override { return driver.m(); }
+    AgentSample agent(Index i) override { return driver.sample(i, t); }
+    double mu(Index l) const override { return driver.mu(l, t); }
+    double mu_tilde(Index l) const override { return driver.mu_tilde(l); }
+    bool agent_active(Index i) const override { return driver.agent_active(i); }
+  };
+  struct Entry {
+    Index index;
+    double coef;
+  };
+
+  static std::string num(double v) {
+    std::ostringstream os;
+    os.precision(17);
+    os << v;
+    return os.str();
+  }
+  std::string name_of(Index a) const {
+    return a < n() ? problem_.agent_name(a) : problem_.constraint_name(a - n());
+  }
+  bool augmented() const noexcept { return options_.lagrangian == Lagrangian::augmented; }
+  bool active(Index a) const {
+    return a < n() ? agent_active_[static_cast<std::size_t>(a)] != 0
+                   : row_active_[static_cast<std::size_t>(a - n())] != 0;
+  }
+  double current_y(Index i) const {
+    if (trigger_.rule() == TriggerRule::continuous && started_) return cz_[static_cast<std::size_t>(i)];
+    return agent(i).y(t_);
+  }
+
+  void check_trigger_admissible() {
+    const auto& p = trigger_.params();
+    if (trigger_.uses_threshold_family() && p.rule != TriggerRule::absolute) {
+      Index count = 0;
+      Index worst = -1;
+      for (Index a = 0; a < static_cast<Index>(p.gamma.size()); ++a)
+        if (p.gamma[static_cast<std::size_t>(a)] >= gamma_bound_) {
+          ++count;
+          if (worst < 0 || p.gamma[static_cast<std::size_t>(a)] > p.gamma[static_cast<std::size_t>(worst)]) worst = a;
+        }
+      if (count > 0)
+        warnings_.push_back("gamma: " + std::to_string(count) +
+                            " agent(s) have gamma above the admissible bound " + num(gamma_bound_) +
+                            " of [gamma_definition] (largest: " + name_of(worst) + " = " +
+                            num(p.gamma[static_cast<std::size_t>(worst)]) +
+                            "); convergence is not guaranteed");
+    }
+    if (p.rule == TriggerRule::centralized && p.kappa >= kappa_bound_)
+      warnings_.push_back("kappa = " + num(p.kappa) + " is above the admissible bound " +
+                          num(kappa_bound_) + " of [def.kappa]; convergence is not guaranteed");
+  }
+
+  void rebuild_structure() {
+    const Index nn = n(), mm = m();
+    rows_.assign(static_cast<std::size_t>(mm), {});
+    cols_.assign(static_cast<std::size_t>(nn), {});
+    const auto& C = problem_.C();
+    for (Index l = 0; l < mm; ++l)
+      for (SparseMatrix::InnerIterator it(C, l); it; ++it) {
+        if (it.value() == 0.0 || !agent_active(it.col())) continue;
+        rows_[static_cast<std::size_t>(l)].push_back({it.col(), it.value()});
+        cols_[static_cast<std::size_t>(it.col())].push_back({l, it.value()});
+      }
+    d_ = problem_.d();
+  }
+
+  double residual_exact(Index l) const {
+    double r = -d_[l];
+    for (const auto& e : rows_[static_cast<std::size_t>(l)])
+      r += e.coef * agents_[static_cast<std::size_t>(e.index)].tilde();
+    return r;
+  }
+  double compute_g(Index i) const {
+    if (!agent_active(i)) return 0.0;
+    const auto& a = agents_[static_cast<std::size_t>(i)];
+    double g = -problem_.grad(i, a.tilde());
+    for (const auto& e : cols_[static_cast<std::size_t>(i)]) {
+      const auto l = static_cast<std::size_t>(e.index);
+      if (augmented()) g -= e.coef * resid_[l];
+      g -= e.coef * virt_[l].tilde();
+    }
+    return g;
+  }
+  double rate_of(Index a) const {
+    return a < n() ? agents_[static_cast<std::size_t>(a)].rate()
+                   : virt_[static_cast<std::size_t>(a - n())].rate();
+  }
+  double error_of(Index a, double t) const {
+    return a < n() ? agents_[static_cast<std::size_t>(a)].error(t)
+                   : virt_[static_cast<std::size_t>(a - n())].error(t);
+  }
+  double last_of(Index a) const {
+    return a < n() ? agents_[static_cast<std::size_t>(a)].last_broadcast()
+                   : virt_[static_cast<std::size_t>(a - n())].last_broadcast();
+  }
+  void check_finite_rate(Index a, double r, double t) const {
+    if (!std::isfinite(r)) {
+      std::ostringstream os;
+      os.precision(17);
+      os << name_of(a) << ": the optimisation layer's rate became " << r << " at t = " << t
+         << "; likely cause: a cost gradient that is not finite at y~ = "
+         << (a < n() ? agent(a).tilde() : virtual_agent(a - n()).tilde());
+      throw numerical_failure(os.str(), name_of(a), t);
+    }
+  }
+  /// Sets the rate of agent a at t if it changed (a kink for a real agent's plant).
+  void set_rate(Index a, double t, double r) {
+    check_finite_rate(a, r, t);
+    if (a < n()) {
+      auto& ag = agents_[static_cast<std::size_t>(a)];
+      if (ag.rate() != r) ag.set_rate(t, r);
+    } else {
+      auto& v = virt_[static_cast<std::size_t>(a - n())];
+      if (v.rate() != r) v.set_rate(t, r);
+    }
+  }
+  double broadcast(Index a, double t) {
+    return a < n() ? agents_[static_cast<std::size_t>(a)].broadcast(t)
+                   : virt_[static_cast<std::size_t>(a - n())].broadcast(t);
+  }
+  void update_residual(Index l, double delta) {
+    auto& count = resid_updates_[static_cast<std::size_t>(l)];
+    if (++count >= rows_[static_cast<std::size_t>(l)].size()) {
+      count = 0;
+      resid_[static_cast<std::size_t>(l)] = residual_exact(l);
+    } else {
+      resid_[static_cast<std::size_t>(l)] += delta;
+    }
+  }
+
+  // ---- root location ------------------------------------------------------------------------
+  /// First t >= t0 at which fires(t), to event_tol (the returned t satisfies fires(t)), or
+  /// +inf if none before the horizon. `predicted` is an estimate of the root (NaN: none).
+  template <class Fires>
+  double locate(double t0, double predicted, Fires&& fires) const {
+    if (fires(t0)) return t0;
+    const double tol = options_.event_tol;
+    const double limit = horizon_ + 1.0;
+    double lo = t0, hi = std::numeric_limits<double>::infinity();
+    if (options_.predict_roots && std::isfinite(predicted)) {
+      if (predicted > limit) return std::numeric_limits<double>::infinity();
+      double w = 2.0 * tol;
+      for (int attempt = 0; attempt < 8 && !std::isfinite(hi); ++attempt, w *= 16.0) {
+        const double a = std::max(t0, predicted - w), b = predicted + w;
+        if ((a == t0 || !fires(a)) && fires(b)) lo = a, hi = b;
+      }
+    } else if (options_.predict_roots && std::isinf(predicted)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    if (!std::isfinite(hi)) {  // march: t0 + h (2^k - 1)
+      double h = march_step_;
+      double prev = t0;
+      for (;;) {
+        const double t = t0 + h;
+        if (t > limit) return std::numeric_limits<double>::infinity();
+        if (fires(t)) {
+          lo = prev, hi = t;
+          break;
+        }
+        prev = t;
+        h *= 2.0;
+      }
+    }
+    while (hi - lo > tol) {
+      const double mid = lo + 0.5 * (hi - lo);
+      if (mid <= lo || mid >= hi) break;
+      if (fires(mid))
+        hi = mid;
+      else
+        lo = mid;
+    }
+    return hi;
+  }
+
+  /// Next threshold instant of agent a (family rules) from t0.
+  double next_threshold_time(Index a, double t0) const {
+    const double s = rate_of(a);
+    const double e0 = error_of(a, t0);
+    const double tau = trigger_.closed_form_root(a, e0, s);
+    auto fires = [&](double t) { return trigger_.fires(a, error_of(a, t), s); };
+    return locate(t0, t0 + tau, fires);
+  }
+  void reschedule(Index a, double t0) {
+    if (!active(a)) {
+      heap_.remove(static_cast<std::size_t>(a));
+      return;
+    }
+    const double t = next_threshold_time(a, t0);
+    if (std::isfinite(t))
+      heap_.update(static_cast<std::size_t>(a), t);
+    else
+      heap_.remove(static_cast<std::size_t>(a));
+  }
+  double next_event_time() const {
+    if (trigger_.uses_threshold_family()) return heap_.top_key();
+    return global_next_;
+  }
+
+  // ---- sampling -----------------------------------------------------------------------------
+  std::size_t first_sample_index(double dt) const {
+    if (!(dt > 0)) return std::numeric_limits<std::size_t>::max();
+    if (sampled_upto_ < 0) return 0;
+    auto k = static_cast<std::size_t>(std::floor(sampled_upto_ / dt));
+    while (static_cast<double>(k) * dt <= sampled_upto_) ++k;
+    return k;
+  }
+  static double sample_time(std::size_t k, double dt, double t_end) {
+    if (k == std::numeric_limits<std::size_t>::max()) return std::numeric_limits<double>::infinity();
+    const double t = static_cast<double>(k) * dt;
+    if (t > t_end) {
+      // t_end is always sampled: the first grid point past it is replaced by t_end.
+      const double prev = static_cast<double>(k - 1) * dt;
+      if (k > 0 && prev < t_end && t_end - prev > 1e-9 * dt) return t_end;
+      return std::numeric_limits<double>::infinity();
+    }
+    if (t_end - t < 1e-9 * dt) return t_end;
+    return t;
+  }
+
+  // ---- event-driven run -----------------------------------------------------------------------
+  template <class Obs>
+  void initialise(Obs& obs) {
+    started_ = true;
+    const Index nn = n(), mm = m();
+    march_step_ = 1e-3;
+    if (trigger_.uses_threshold_family()) {
+      double rmin = std::numeric_limits<double>::infinity();
+      for (Index a = 0; a < nn + mm; ++a) rmin = std::min(rmin, trigger_.r_min(a));
+      march_step_ = std::max(options_.event_tol, 0.25 * rmin);
+    }
+    if (options_.physical)
+      for (auto& a : agents_) a.enable_physical(options_.integrator, 0.0);
+    broadcast_all(0.0, BroadcastCause::init, obs);
+    if (trigger_.rule() == TriggerRule::periodic) period_index_ = 0;
+    schedule_after_global(0.0);
+  }
+
+  /// Every active agent broadcasts at t (one round), then every rate is recomputed exactly.
+  template <class Obs>
+  void broadcast_all(double t, BroadcastCause cause, Obs& obs) {
+    const Index nn = n(), mm = m();
+    for (Index a = 0; a < nn + mm; ++a) {
+      if (!active(a)) continue;
+      const double v = broadcast(a, t);
+      obs.on_broadcast(Broadcast{t, a, a >= nn, cause, v, 1});
+    }
+    refresh_rates(t);
+  }
+  void refresh_rates(double t) {
+    const Index nn = n(), mm = m();
+    for (Index l = 0; l < mm; ++l) {
+      resid_[static_cast<std::size_t>(l)] = row_active_[static_cast<std::size_t>(l)] ? residual_exact(l) : 0.0;
+      resid_updates_[static_cast<std::size_t>(l)] = 0;
+    }
+    for (Index i = 0; i < nn; ++i) set_rate(i, t, compute_g(i));
+    for (Index l = 0; l < mm; ++l)
+      set_rate(nn + l, t, row_active_[static_cast<std::size_t>(l)] ? resid_[static_cast<std::size_t>(l)] : 0.0);
+  }
+  /// After an all-agent broadcast at t: schedule the next instant(s).
+  void schedule_after_global(double t) {
+    const Index nn = n(), mm = m();
+    if (trigger_.rule() == TriggerRule::continuous) return;
+    if (trigger_.uses_threshold_family()) {
+      for (Index a = 0; a < nn + mm; ++a) reschedule(a, t);
+      return;
+    }
+    if (trigger_.rule() == TriggerRule::periodic) {
+      const double T = trigger_.params().period;
+      std::size_t k = period_index_ + 1;
+      while (static_cast<double>(k) * T <= t + options_.event_tol) ++k;
+      period_index_ = k - 1;
+      global_next_ = static_cast<double>(k) * T;
+      return;
+    }
+    // centralized: A tau^2 >= h with e = tau (g, r) since everybody broadcast at t.
+    double g2 = 0.0, r2 = 0.0;
+    for (Index i = 0; i < nn; ++i)
+      if (agent_active(i)) g2 += agents_[static_cast<std::size_t>(i)].rate() * agents_[static_cast<std::size_t>(i)].rate();
+    for (Index l = 0; l < mm; ++l)
+      if (row_active_[static_cast<std::size_t>(l)]) r2 += resid_[static_cast<std::size_t>(l)] * resid_[static_cast<std::size_t>(l)];
+    const auto c = trigger_.central(g2, r2, problem_.M_lo(), problem_.M_hi());
+    if (!(c.A > 0)) {
+      global_next_ = std::numeric_limits<double>::infinity();
+      return;
+    }
+    if (!(c.h > 0))
+      throw numerical_failure("centralized rule: h = " + num(c.h) + " <= 0 at t = " + num(t) +
+                                  " while the agents are not at equilibrium; kappa = " +
+                                  num(trigger_.params().kappa) + " must be below the admissible bound " +
+                                  num(kappa_bound_),
+                              "trigger", t);
+    // LHS(t) = (2 + M_hi)/kappa ||e_y||^2 + 3/(2 kappa) ||e_mu||^2 evaluated from the lines.
+    auto fires = [&](double tt) {
+      const double tau = tt - t;
+      return tau > 0 && c.A * tau * tau >= c.h;
+    };
+    global_next_ = locate(t, t + std::sqrt(c.h / c.A), fires);
+  }
+
+  /// periodic / centralized instant: every active agent broadcasts.
+  template <class Obs>
+  void global_instant(double T, Obs& obs) {
+    const BroadcastCause cause =
+        trigger_.rule() == TriggerRule::periodic ? BroadcastCause::periodic : BroadcastCause::central;
+    broadcast_all(T, cause, obs);
+    schedule_after_global(T);
+  }
+
+  void mark(std::vector<Index>& list, Index a) {
+    if (stamp_[static_cast<std::size_t>(a)] == stamp_id_) return;
+    stamp_[static_cast<std::size_t>(a)] = stamp_id_;
+    list.push_back(a);
+  }
+  void touch(Index a) {
+    if (touched_stamp_[static_cast<std::size_t>(a)] == instant_id_) return;
+    touched_stamp_[static_cast<std::size_t>(a)] = instant_id_;
+    touched_.push_back(a);
+  }
+
+  /// One broadcast instant of the threshold family with its cascade (ALGORITHM.md 4.1).
+  template <class Obs>
+  void instant(double T, Obs& obs) {
+    ++instant_id_;
+    const Index nn = n();
+    const double tol = options_.event_tol;
+    firing_.clear();
+    touched_.clear();
+    while (!heap_.empty() && heap_.top_key() <= T + tol) {
+      const Index a = static_cast<Index>(heap_.pop());
+      firing_.push_back(a);
+      cause_[static_cast<std::size_t>(a)] = BroadcastCause::threshold;
+    }
+    std::sort(firing_.begin(), firing_.end());
+    int round = 0;
+    while (!firing_.empty()) {
+      ++round;
+      if (round > n() + m() + 1)
+        throw numerical_failure("cascade did not terminate at t = " + num(T), "driver", T);
+      for (Index a : firing_) {
+        const double old = a < nn ? agents_[static_cast<std::size_t>(a)].tilde()
+                                  : virt_[static_cast<std::size_t>(a - nn)].tilde();
+        const double v = broadcast(a, T);
+        delta_[static_cast<std::size_t>(a)] = v - old;
+        fired_[static_cast<std::size_t>(a)] = instant_id_;
+        touch(a);
+        obs.on_broadcast(Broadcast{T, a, a >= nn, cause_[static_cast<std::size_t>(a)], v, round});
+      }
+      // Propagate the new broadcast values into residuals and rates.
+      ++stamp_id_;
+      dirty_.clear();
+      for (Index a : firing_) {
+        const double d = delta_[static_cast<std::size_t>(a)];
+        if (d == 0.0) continue;
+        if (a < nn) {
+          mark(dirty_, a);
+          for (const auto& e : cols_[static_cast<std::size_t>(a)]) {
+            update_residual(e.index, e.coef * d);
+            mark(dirty_, nn + e.index);
+            if (augmented())
+              for (const auto& f : rows_[static_cast<std::size_t>(e.index)]) mark(dirty_, f.index);
+          }
+        } else {
+          for (const auto& f : rows_[static_cast<std::size_t>(a - nn)]) mark(dirty_, f.index);
+        }
+      }
+      for (Index a : dirty_) {
+        const double r = a < nn ? compute_g(a) : resid_[static_cast<std::size_t>(a - nn)];
+        set_rate(a, T, r);
+        touch(a);
+      }
+      // Candidates of the next round: rate changed, or a G^a-neighbour broadcast now.
+      candidates_ = dirty_;
+      for (Index a : firing_)
+        for (Index b : aug_.neighbours(a)) mark(candidates_, b);
+      next_.clear();
+      for (Index c : candidates_) {
+        if (fired_[static_cast<std::size_t>(c)] == instant_id_ || !active(c)) continue;
+        const double s = rate_of(c);
+        if (trigger_.fires(c, error_of(c, T), s) || trigger_.fires(c, error_of(c, T + tol), s)) {
+          cause_[static_cast<std::size_t>(c)] = BroadcastCause::threshold;
+          next_.push_back(c);
+        } else if (trigger_.sync_fires(c, T - last_of(c), tol)) {
+          cause_[static_cast<std::size_t>(c)] = BroadcastCause::sync;
+          next_.push_back(c);
+        }
+      }
+      std::sort(next_.begin(), next_.end());
+      firing_.swap(next_);
+    }
+    for (Index a : touched_) reschedule(a, T);
+  }
+
+  template <class Obs>
+  void apply_scenario(double T, Obs& obs) {
+    const ScenarioChange& c = scenario_[next_scenario_];
+    View view(*this);
+    view.t = T;
+    obs.on_scenario(T, view, c);
+    const Index nn = n(), mm = m();
+    switch (c.kind) {
+      case ScenarioChange::Kind::rhs_value:
+      case ScenarioChange::Kind::rhs_scale: {
+        if (c.index < 0 || c.index >= mm)
+          throw invalid_model(c.label + ": constraint index " + std::to_string(c.index) + " out of range");
+        const double v = c.kind == ScenarioChange::Kind::rhs_value ? c.value : c.value * problem_.raw_d()[c.index];
+        try {
+          problem_ = problem_.with_rhs(c.index, v);
+        } catch (const invalid_model& e) {
+          throw invalid_model(c.label + ": " + e.what());
+        }
+        break;
+      }
+      case ScenarioChange::Kind::cost: {
+        if (c.index < 0 || c.index >= nn || !c.cost)
+          throw invalid_model(c.label + ": agent index " + std::to_string(c.index) + " out of range");
+        try {
+          problem_ = problem_.with_cost(c.index, *c.cost);
+        } catch (const invalid_model& e) {
+          throw invalid_model(c.label + ": " + e.what());
+        }
+        const double bound = admissible_gamma(problem_.M_lo(), problem_.M_hi());
+        if (trigger_.uses_threshold_family() && trigger_.rule() != TriggerRule::absolute) {
+          for (Index a = 0; a < nn + mm; ++a)
+            if (trigger_.gamma(a) >= bound) {
+              const std::string w = c.label + ": the new cost of " + problem_.agent_name(c.index) +
+                                    " lowers the admissible gamma bound to " + num(bound) +
+                                    "; gamma is kept (" + name_of(a) + " = " + num(trigger_.gamma(a)) + ")";
+              warnings_.push_back(w);
+              obs.on_warning(w);
+              break;
+            }
+        }
+        break;
+      }
+      case ScenarioChange::Kind::disconnect: {
+        std::vector<char> removed(static_cast<std::size_t>(nn), 0);
+        for (Index i : c.agents) {
+          if (i < 0 || i >= nn)
+            throw invalid_model(c.label + ": agent index " + std::to_string(i) + " out of range");
+          removed[static_cast<std::size_t>(i)] = 1;
+        }
+        std::vector<char> still(agent_active_);
+        for (Index i = 0; i < nn; ++i)
+          if (removed[static_cast<std::size_t>(i)]) still[static_cast<std::size_t>(i)] = 0;
+        if (!graph_.connected(still))
+          throw invalid_model(c.label + ": disconnecting these agents leaves the communication graph "
+                              "disconnected; the remaining agents must stay connected");
+        try {
+          problem_ = problem_.without_agents(removed);
+        } catch (const invalid_model& e) {
+          throw invalid_model(c.label + ": " + e.what());
+        }
+        agent_active_ = still;
+        for (Index l = 0; l < mm; ++l) row_active_[static_cast<std::size_t>(l)] = problem_.constraint_active(l);
+        rebuild_structure();
+        for (Index i = 0; i < nn; ++i)
+          if (!agent_active(i)) set_rate(i, T, 0.0);
+        break;
+      }
+    }
+    d_ = problem_.d();
+    optimum_.reset();
+    ++next_scenario_;
+    broadcast_all(T, BroadcastCause::scenario, obs);
+    for (Index l = 0; l < mm; ++l)
+      if (!row_active_[static_cast<std::size_t>(l)]) set_rate(nn + l, T, 0.0);
+    schedule_after_global(T);
+  }
+
+  // ---- continuous baseline (gamma = 0) ---------------------------------------------------------
+  using CState = std::vector<double>;
+  typename AgentType::State continuous_state_of(Index i) const {
+    const std::size_t nn = static_cast<std::size_t>(n()), mm = static_cast<std::size_t>(m());
+    const auto ii = static_cast<std::size_t>(i);
+    const double y = cz_[ii];
+    if (!options_.physical) return {y, 0.0, 0.0, y};
+    const std::size_t b = nn + mm + 3 * ii;
+    return {cz_[b], cz_[b + 1], cz_[b + 2], y};
+  }
+  void continuous_rhs(const CState& z, CState& dz, double t) {
+    const Index nn = n(), mm = m();
+    ++continuous_rhs_;
+    for (Index l = 0; l < mm; ++l) {
+      double r = 0.0;
+      if (row_active_[static_cast<std::size_t>(l)]) {
+        r = -d_[l];
+        for (const auto& e : rows_[static_cast<std::size_t>(l)]) r += e.coef * z[static_cast<std::size_t>(e.index)];
+      }
+      resid_[static_cast<std::size_t>(l)] = r;
+      dz[static_cast<std::size_t>(nn + l)] = r;
+    }
+    for (Index i = 0; i < nn; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      double g = 0.0;
+      if (agent_active(i)) {
+        g = -problem_.grad(i, z[ii]);
+        for (const auto& e : cols_[ii]) {
+          const auto l = static_cast<std::size_t>(e.index);
+          if (augmented()) g -= e.coef * resid_[l];
+          g -= e.coef * z[static_cast<std::size_t>(nn) + l];
+        }
+      }
+      dz[ii] = g;
+      if (options_.physical) {
+        const std::size_t b = static_cast<std::size_t>(nn + mm) + 3 * ii;
+        typename AgentType::State s{z[b], z[b + 1], z[b + 2], z[ii]}, ds{};
+        agents_[ii].rhs(s, ds, t, g);
+        dz[b] = ds[0], dz[b + 1] = ds[1], dz[b + 2] = ds[2];
+      }
+    }
+  }
+  template <class Obs>
+  void continuous_broadcast_all(double t, BroadcastCause cause, Obs& obs) {
+    const Index nn = n(), mm = m();
+    for (Index a = 0; a < nn + mm; ++a) {
+      if (!active(a)) continue;
+      const double v = cz_[static_cast<std::size_t>(a)];
+      if (a < nn)
+        agents_[static_cast<std::size_t>(a)].reset_line(t, v);
+      else
+        virt_[static_cast<std::size_t>(a - nn)].reset(t, v);
+      broadcast(a, t);
+      obs.on_broadcast(Broadcast{t, a, a >= nn, cause, v, 1});
+    }
+  }
+  template <class Obs>
+  void run_continuous(double t_end, double output_dt, Obs& obs) {
+    namespace odeint = boost::numeric::odeint;
+    const Index nn = n(), mm = m();
+    const auto& is = options_.integrator;
+    using Stepper = typename odeint::result_of::make_dense_output<odeint::runge_kutta_dopri5<CState>>::type;
+    Stepper stepper = is.max_dt > 0
+                          ? odeint::make_dense_output(is.abs_tol, is.rel_tol, is.max_dt, odeint::runge_kutta_dopri5<CState>())
+                          : odeint::make_dense_output(is.abs_tol, is.rel_tol, odeint::runge_kutta_dopri5<CState>());
+    auto sys = [this](const CState& z, CState& dz, double t) { continuous_rhs(z, dz, t); };
+    if (!started_) {
+      started_ = true;
+      const std::size_t size = static_cast<std::size_t>(nn + mm) + (options_.physical ? 3 * static_cast<std::size_t>(nn) : 0);
+      cz_.assign(size, 0.0);
+      for (Index i = 0; i < nn; ++i) {
+        const auto ii = static_cast<std::size_t>(i);
+        cz_[ii] = agents_[ii].y(0.0);
+        if (options_.physical) cz_[static_cast<std::size_t>(nn + mm) + 3 * ii] = agents_[ii].state()[0];
+      }
+      continuous_broadcast_all(0.0, BroadcastCause::init, obs);
+    }
+    double dt0 = 1e-3;
+    if (options_.physical)
+      for (const auto& a : agents_) dt0 = std::min(dt0, 0.1 * a.observer().eps());
+    stepper.initialize(cz_, t_, dt0);
+    View view(*this);
+    std::size_t k = first_sample_index(output_dt);
+    auto advance = [&](double T) {
+      try {
+        while (stepper.current_time() < T) {
+          stepper.do_step(sys);
+          for (std::size_t q = 0; q < cz_.size(); ++q)
+            if (!std::isfinite(stepper.current_state()[q])) {
+              const Index who = q < static_cast<std::size_t>(nn + mm) ? static_cast<Index>(q)
+                                                                      : static_cast<Index>((q - static_cast<std::size_t>(nn + mm)) / 3);
+              throw numerical_failure(name_of(who) + ": non-finite state at t = " + num(stepper.current_time()) +
+                                          "; likely cause: eps too small for the tolerances or max_dt",
+                                      name_of(who), stepper.current_time());
+            }
+        }
+      } catch (const odeint::odeint_error& e) {
+        throw numerical_failure(std::string("continuous baseline: the stepper cannot make progress near t = ") +
+                                    num(stepper.current_time()) + " (" + e.what() + ")",
+                                "driver", stepper.current_time());
+      }
+      if (T == stepper.current_time())
+        cz_ = stepper.current_state();
+      else
+        stepper.calc_state(T, cz_);
+    };
+    for (;;) {
+      const double ts = sample_time(k, output_dt, t_end);
+      const double t_sc = next_scenario_ < scenario_.size() ? scenario_[next_scenario_].at
+                                                            : std::numeric_limits<double>::infinity();
+      if (ts <= t_end && ts < t_sc) {
+        advance(ts);
+        view.t = ts;
+        obs.on_sample(ts, view);
+        ++k;
+        continue;
+      }
+      if (t_sc > t_end) break;
+      advance(t_sc);
+      t_ = t_sc;
+      apply_scenario_continuous(t_sc, obs);
+      stepper.initialize(cz_, t_sc, dt0);
+    }
+    advance(t_end);
+    t_ = t_end;
+    sampled_upto_ = t_end;
+  }
+  template <class Obs>
+  void apply_scenario_continuous(double T, Obs& obs) {
+    // Reuse the event path for the change itself, with rates ignored.
+    struct Quiet : NullObserver {
+      Obs* outer;
+      void on_warning(const std::string& w) { outer->on_warning(w); }
+      void on_scenario(double t, SampleView& v, const ScenarioChange& c) { outer->on_scenario(t, v, c); }
+    } quiet;
+    quiet.outer = &obs;
+    // Lines mirror the integrated state so that apply_scenario's broadcasts are harmless.
+    for (Index i = 0; i < n(); ++i) agents_[static_cast<std::size_t>(i)].reset_line(T, cz_[static_cast<std::size_t>(i)]);
+    for (Index l = 0; l < m(); ++l) virt_[static_cast<std::size_t>(l)].reset(T, cz_[static_cast<std::size_t>(n() + l)]);
+    const bool phys = options_.physical;
+    options_.physical = false;  // the lines carry no plant here
+    apply_scenario(T, quiet);
+    options_.physical = phys;
+    // apply_scenario broadcast every active agent once; report them with the right values.
+    for (Index a = 0; a < n() + m(); ++a)
+      if (active(a)) obs.on_broadcast(Broadcast{T, a, a >= n(), BroadcastCause::scenario, cz_[static_cast<std::size_t>(a)], 1});
+  }
+
+  Problem problem_;
+  Graph graph_;
+  AugmentedGraph aug_;
+  Trigger<double> trigger_;
+  std::vector<AgentType> agents_;
+  DriverOptions options_;
+  std::vector<VirtualAgent<double>> virt_;
+  detail::IndexedHeap heap_;
+  std::vector<std::string> warnings_;
+  double gamma_bound_ = 0.0, kappa_bound_ = 0.0;
+
+  std::vector<std::vector<Entry>> rows_, cols_;
+  Eigen::VectorXd d_;
+  std::vector<double> resid_;
+  std::vector<std::size_t> resid_updates_;
+  std::vector<char> agent_active_, row_active_;
+
+  std::vector<ScenarioChange> scenario_;
+  std::size_t next_scenario_ = 0;
+
+  bool started_ = false;
+  double t_ = 0.0, horizon_ = 0.0, sampled_upto_ = -1.0;
+  double march_step_ = 1e-3;
+  double global_next_ = std::numeric_limits<double>::infinity();
+  std::size_t period_index_ = 0;
+
+  std::size_t instant_id_ = 0, stamp_id_ = 0;
+  std::vector<std::size_t> fired_, stamp_, touched_stamp_;
+  std::vector<double> delta_;
+  std::vector<BroadcastCause> cause_;
+  std::vector<Index> firing_, next_, dirty_, candidates_, touched_;
+
+  std::vector<double> cz_;
+  std::size_t continuous_rhs_ = 0;
+  std::optional<KktSolution> optimum_;
+};
+
+}  // namespace etopt

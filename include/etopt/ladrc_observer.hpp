@@ -1,0 +1,98 @@
+// etopt/ladrc_observer.hpp - linear ADRC: extended state observer and control law.
+//
+// On the tracking error e_i = x_i - y_i (measured), Theorem [thm.main]:
+//   de^/dt    = ebar^ + (p(e^ + y) - p(y)) + (k1/eps)(x - y - e^) + b u     [e_definition]
+//   debar^/dt = (k2/eps^2)(x - y - e^)
+//   u = (alpha e^ - ebar^ - p(e^ + y) + p(y)) / b,   alpha < 0             [controller]
+//
+// ERRATUM 2 (ALGORITHM.md): the observation error obeys s^2 + (k1/eps) s + k2/eps^2 = 0,
+// Hurwitz iff k1 > 0 and k2 > 0; the paper's k1 <= 0 is unstable. We require k1 > 0, k2 > 0.
+// Default tuning: observer poles at -1/eps (k1 = 2, k2 = 1).
+//
+// The paper's sufficient condition (Lemma [lem.ladrc]) (L_p + rho_b/|b|) k2 < L(|k1|, k2),
+//   L = 2 k1 k2 / (-k1^2 - (k2 - 1)^2 + sqrt((k1^2 + (k2 - 1)^2)(k1^2 + (k2 + 1)^2))),
+// is evaluated by condition(); it is sufficient, not necessary.
+#pragma once
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "etopt/error.hpp"
+
+namespace etopt {
+
+/// Result of the paper's sufficient observer condition.
+struct ObserverCondition {
+  double lhs;  ///< (L_p + rho_b / |b|) k2
+  double L;    ///< L(|k1|, k2)
+  bool holds;  ///< lhs < L
+};
+
+template <class Scalar = double>
+class LadrcObserver {
+ public:
+  struct Params {
+    Scalar eps = Scalar(0.01);
+    Scalar k1 = Scalar(2);
+    Scalar k2 = Scalar(1);
+    Scalar alpha = Scalar(-5);
+  };
+
+  LadrcObserver() : LadrcObserver(Params{}) {}
+  explicit LadrcObserver(const Params& p, const std::string& who = "observer") : p_(p) {
+    auto fail = [&](const char* key, Scalar v, const char* expected) {
+      std::ostringstream os;
+      os.precision(17);
+      os << who << ": " << key << " = " << v << " " << expected;
+      throw invalid_model(os.str());
+    };
+    if (!(std::isfinite(p.eps) && p.eps > 0)) fail("eps", p.eps, "must be finite and > 0");
+    if (!(std::isfinite(p.k1) && p.k1 > 0))
+      fail("k1", p.k1,
+           "must be > 0: the observation error polynomial s^2 + (k1/eps) s + k2/eps^2 is "
+           "Hurwitz iff k1 > 0 and k2 > 0 (the paper's k1 <= 0 makes the observer unstable; "
+           "ALGORITHM.md ERRATUM 2)");
+    if (!(std::isfinite(p.k2) && p.k2 > 0))
+      fail("k2", p.k2,
+           "must be > 0: the observation error polynomial s^2 + (k1/eps) s + k2/eps^2 is "
+           "Hurwitz iff k1 > 0 and k2 > 0");
+    if (!(std::isfinite(p.alpha) && p.alpha < 0))
+      fail("alpha", p.alpha, "must be < 0 (closed-loop pole of the tracking error)");
+  }
+
+  const Params& params() const noexcept { return p_; }
+  Scalar eps() const noexcept { return p_.eps; }
+
+  /// u = (alpha e^ - ebar^ - p(e^ + y) + p(y)) / b   [controller]
+  template <class Plant>
+  Scalar control(const Plant& plant, Scalar y, Scalar ehat, Scalar ebar, Scalar t) const {
+    const Scalar pbar = plant.nominal(ehat + y, t) - plant.nominal(y, t);
+    return (p_.alpha * ehat - ebar - pbar) / plant.gain();
+  }
+
+  /// Observer derivatives [e_definition] given the measurement x - y and the applied u.
+  template <class Plant>
+  void derivatives(const Plant& plant, Scalar x, Scalar y, Scalar ehat, Scalar ebar, Scalar u,
+                   Scalar t, Scalar& dehat, Scalar& debar) const {
+    const Scalar innovation = x - y - ehat;
+    const Scalar pbar = plant.nominal(ehat + y, t) - plant.nominal(y, t);
+    dehat = ebar + pbar + (p_.k1 / p_.eps) * innovation + plant.gain() * u;
+    debar = (p_.k2 / (p_.eps * p_.eps)) * innovation;
+  }
+
+  /// The paper's sufficient condition with |k1| (ALGORITHM.md section 5).
+  ObserverCondition condition(Scalar lipschitz, Scalar rho_b, Scalar b) const {
+    const Scalar k1 = std::abs(p_.k1), k2 = p_.k2;
+    const Scalar denom = -k1 * k1 - (k2 - 1) * (k2 - 1) +
+                         std::sqrt((k1 * k1 + (k2 - 1) * (k2 - 1)) * (k1 * k1 + (k2 + 1) * (k2 + 1)));
+    const Scalar L = 2 * k1 * k2 / denom;
+    const Scalar lhs = (lipschitz + rho_b / std::abs(b)) * k2;
+    return {static_cast<double>(lhs), static_cast<double>(L), lhs < L};
+  }
+
+ private:
+  Params p_;
+};
+
+}  // namespace etopt

@@ -1,0 +1,56 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# etopt_add_test(<name> [SOURCES extra.cpp ...] [LIBS ...]): builds tests/<name>_test.cpp into
+# <name>_test with warnings as errors and registers every TEST with ctest.
+function(etopt_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name}_test ${name}_test.cpp ${ARG_SOURCES})
+  target_link_libraries(${name}_test PRIVATE etopt::etopt etopt_warnings GTest::gtest_main ${ARG_LIBS})
+  target_compile_options(${name}_test PRIVATE -Werror)
+  target_include_directories(${name}_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+
+# Every public header compiles on its own: one translation unit per header, built as part of
+# the default build (a header that misses an include breaks the build, not a test).
+file(GLOB ETOPT_PUBLIC_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/include
+     ${PROJECT_SOURCE_DIR}/include/etopt/*.hpp ${PROJECT_SOURCE_DIR}/include/etopt/detail/*.hpp)
+set(header_sources)
+foreach(header IN LISTS ETOPT_PUBLIC_HEADERS)
+  string(MAKE_C_IDENTIFIER ${header} id)
+  set(src ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
+  file(CONFIGURE OUTPUT ${src} CONTENT "#include \"${header}\"\n#include \"${header}\"\n")
+  list(APPEND header_sources ${src})
+endforeach()
+add_library(etopt_header_check OBJECT ${header_sources})
+target_link_libraries(etopt_header_check PRIVATE etopt::etopt etopt_warnings)
+target_compile_options(etopt_header_check PRIVATE -Werror -O0)
+
+file(GLOB ETOPT_TEST_SOURCES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src IN LISTS ETOPT_TEST_SOURCES)
+  string(REGEX REPLACE "_test\\.cpp$" "" name ${src})
+  if(NOT name MATCHES "^app_")
+    etopt_add_test(${name})
+  endif()
+endforeach()
+
+# The packaging itself: install to a scratch prefix, then configure, build and run the
+# examples/embedding consumer against it with find_package(etopt).
+set(pkg_prefix ${CMAKE_CURRENT_BINARY_DIR}/package_test/prefix)
+set(pkg_build ${CMAKE_CURRENT_BINARY_DIR}/package_test/build)
+add_test(NAME package_install
+  COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${pkg_prefix})
+add_test(NAME package_consumer_configure
+  COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}/examples/embedding -B ${pkg_build}
+          -DCMAKE_PREFIX_PATH=${pkg_prefix} -DCMAKE_BUILD_TYPE=Release
+          -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+add_test(NAME package_consumer_build COMMAND ${CMAKE_COMMAND} --build ${pkg_build})
+add_test(NAME package_consumer_run COMMAND ${pkg_build}/embedding_example)
+set_tests_properties(package_install PROPERTIES FIXTURES_SETUP pkg_installed LABELS package)
+set_tests_properties(package_consumer_configure PROPERTIES FIXTURES_REQUIRED pkg_installed
+                     FIXTURES_SETUP pkg_configured LABELS package)
+set_tests_properties(package_consumer_build PROPERTIES FIXTURES_REQUIRED pkg_configured
+                     FIXTURES_SETUP pkg_built LABELS package)
+set_tests_properties(package_consumer_run PROPERTIES FIXTURES_REQUIRED pkg_built LABELS package
+                     PASS_REGULAR_EXPRESSION "converged: yes")
