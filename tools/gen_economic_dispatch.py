@@ -23,7 +23,6 @@ import os
 import random
 import sys
 
-import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import dispatch_common as dc  # noqa: E402
@@ -398,7 +397,7 @@ generator data see `../economic_dispatch_iit54/`.
 | `network.yaml` | 59 agents g1..g59: x0 = Pd_i, plant p = "r*x", b = s, errors dr, ds; observer eps {eps}; ring g1-...-g59-g1 plus chords {chords} |
 | `problem.yaml` | one merged quadratic per generator (a_tot = a + a', b_tot = b + b' - 2 a' Pd, c_tot = c + c' + a' Pd^2 - b' Pd; the raw coefficients are in the comments), constraint `balance` |
 | `config.yaml` | augmented Lagrangian (`require_compatibility: false`: the balance row couples all generators, the graph is not a clique), decentralised trigger, cost_scale {cost_scale}, t_end {t_end}, the scenario below; output in `out/` |
-| `config_regular.yaml` | the same with `lagrangian: regular` (no compatibility needed, slower); output in `out_regular/` |
+| `config_regular.yaml` | the same with `lagrangian: regular` (needs no compatibility; see the reference run below for its speed); output in `out_regular/` |
 | `config_static.yaml` | no scenario, t_end {t_static}: for the eps sweep of the paper's Fig. "Effect of eps"; output in `out_static/` |
 | `kkt_optimum.csv` | the KKT optimum P_i* of each phase (empty cell: disconnected) |
 
@@ -422,7 +421,7 @@ The eps sweep (final distance sum_i (P_i - y_i*)^2 grows with eps):
     done
     tools/etopt-plot --sweep --sweep-key network.defaults.observer.eps \\
       --values 0.001 0.002 0.005 0.01 0.02 0.05 examples/economic_dispatch_118/out_eps_* \\
-      --out examples/economic_dispatch_118
+      --out examples/economic_dispatch_118/out_sweep
 
 (`--values` is used only if summary.json carries no `config`; the glob must then
 list the folders in the order of the values: name them so that they sort.)
