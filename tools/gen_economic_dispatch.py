@@ -23,7 +23,6 @@ import os
 import random
 import sys
 
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import dispatch_common as dc  # noqa: E402
 
