@@ -392,6 +392,20 @@ class Driver {
                             num(p.gamma[static_cast<std::size_t>(worst)]) +
                             "); convergence is not guaranteed");
     }
+    // Between broadcasts each agent follows its frozen gradient: a forward-Euler step of
+    // length ~gamma (exactly gamma with uniform gamma, ALGORITHM.md 4.1). It overshoots the
+    // stiffest agent when gamma (M_hi + 1) >= 2 (rho(C'^T C') = 1) - the paper's bound does
+    // not exclude this for large M_hi, so say it.
+    double step = 0.0;
+    if (trigger_.uses_threshold_family() && p.rule != TriggerRule::absolute)
+      for (double g : p.gamma) step = std::max(step, g);
+    if (p.rule == TriggerRule::periodic) step = p.period;
+    if (step * (problem_.M_hi() + 1.0) >= 2.0)
+      warnings_.push_back("stability: " + std::string(p.rule == TriggerRule::periodic ? "period" : "gamma") +
+                          " x (M_hi + 1) = " + num(step * (problem_.M_hi() + 1.0)) +
+                          " >= 2: between broadcasts agents follow frozen gradients for about this "
+                          "long, which overshoots the stiffest agent (forward-Euler stability needs "
+                          "< 2); expect oscillation or divergence - lower gamma or cost_scale");
     if (p.rule == TriggerRule::centralized && p.kappa >= kappa_bound_)
       warnings_.push_back("kappa = " + num(p.kappa) + " is above the admissible bound " +
                           num(kappa_bound_) + " of [def.kappa]; convergence is not guaranteed");
@@ -508,7 +522,10 @@ class Driver {
         h *= 2.0;
       }
     }
-    while (hi - lo > tol) {
+    // Locate well below event_tol, so that roots that coincide mathematically (uniform gamma:
+    // every agent's root is t_k + gamma) land in one instant and distinct roots do not.
+    const double target = tol / 64.0;
+    while (hi - lo > target) {
       const double mid = lo + 0.5 * (hi - lo);
       if (mid <= lo || mid >= hi) break;
       if (fires(mid))
@@ -738,11 +755,7 @@ class Driver {
   }
 
   template <class Obs>
-  void apply_scenario(double T, Obs& obs) {
-    const ScenarioChange& c = scenario_[next_scenario_];
-    View view(*this);
-    view.t = T;
-    obs.on_scenario(T, view, c);
+  void apply_change(double T, const ScenarioChange& c, Obs& obs) {
     const Index nn = n(), mm = m();
     switch (c.kind) {
       case ScenarioChange::Kind::rhs_value:
@@ -751,7 +764,7 @@ class Driver {
           throw invalid_model(c.label + ": constraint index " + std::to_string(c.index) + " out of range");
         const double v = c.kind == ScenarioChange::Kind::rhs_value ? c.value : c.value * problem_.raw_d()[c.index];
         try {
-          problem_ = problem_.with_rhs(c.index, v);
+          problem_ = problem_.with_rhs(c.index, v, false);
         } catch (const invalid_model& e) {
           throw invalid_model(c.label + ": " + e.what());
         }
@@ -805,9 +818,27 @@ class Driver {
         break;
       }
     }
+  }
+
+  /// Applies every change scheduled within event_tol of T as one instant: each observer hook
+  /// sees the state before any of them, then all active agents broadcast once (cause scenario).
+  template <class Obs>
+  void apply_scenario(double T, Obs& obs) {
+    std::size_t last = next_scenario_;
+    while (last < scenario_.size() && scenario_[last].at <= T + options_.event_tol) ++last;
+    View view(*this);
+    view.t = T;
+    for (std::size_t k = next_scenario_; k < last; ++k) obs.on_scenario(T, view, scenario_[k]);
+    for (std::size_t k = next_scenario_; k < last; ++k) apply_change(T, scenario_[k], obs);
+    try {
+      problem_.check_consistency();
+    } catch (const invalid_model& e) {
+      throw invalid_model("scenario changes at t = " + num(T) + ": " + e.what());
+    }
+    next_scenario_ = last;
+    const Index nn = n(), mm = m();
     d_ = problem_.d();
     optimum_.reset();
-    ++next_scenario_;
     broadcast_all(T, BroadcastCause::scenario, obs);
     for (Index l = 0; l < mm; ++l)
       if (!row_active_[static_cast<std::size_t>(l)]) set_rate(nn + l, T, 0.0);

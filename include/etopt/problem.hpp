@@ -267,15 +267,18 @@ class Problem {
     throw numerical_failure("KKT Newton did not converge in 200 iterations", "problem", 0.0);
   }
 
-  /// The same problem with the raw rhs of row l replaced (normalisation kept).
-  Problem with_rhs(Index l, double raw_value) const {
+  /// The same problem with the raw rhs of row l replaced (normalisation kept). With
+  /// check = false the consistency of C x = d is not checked (several rows changing together:
+  /// call check_consistency() after the last).
+  Problem with_rhs(Index l, double raw_value, bool check = true) const {
     check_row(l);
-    Problem p = *this;
-    p.raw_d_[l] = raw_value;
     if (!std::isfinite(raw_value))
       throw invalid_model("constraint " + constraint_name(l) + ": new rhs " + num(raw_value) +
                           " is not finite");
-    p.refresh();
+    Problem p = *this;
+    p.raw_d_[l] = raw_value;
+    p.d_[l] = p.constraint_active(l) ? raw_value / scale_ : 0.0;
+    if (check) p.check_consistency();
     return p;
   }
   /// The same problem with agent i's cost replaced. M_lo / M_hi are recomputed.
@@ -371,8 +374,9 @@ class Problem {
     }
   }
 
+  void refresh() { refresh_and_check(); }
   /// Recomputes everything derived from raw data and the active masks.
-  void refresh() {
+  void refresh_structure() {
     const Index nn = n(), mm = m();
     row_active_.assign(static_cast<std::size_t>(mm), 0);
     std::vector<Eigen::Triplet<double>> trip;
@@ -427,10 +431,16 @@ class Problem {
             "mu converges to a point that depends on mu(0), so mu is not compared with mu*";
       warnings_.push_back(os.str());
     }
+  }
+
+  void refresh_and_check() {
+    refresh_structure();
     check_consistency();
   }
 
-  /// Inconsistent C x = d (a dependent row whose rhs contradicts the others) is an error.
+ public:
+  /// Throws invalid_model if C x = d has no solution (a dependent row whose rhs contradicts
+  /// the others), naming the row and the miss.
   void check_consistency() const {
     if (independent_.empty()) return;
     SparseMatrix Cr = reduced_rows(independent_);
@@ -458,6 +468,7 @@ class Problem {
     }
   }
 
+ private:
   std::vector<Cost> costs_;
   SparseMatrix raw_C_;
   Eigen::VectorXd raw_d_;
