@@ -54,3 +54,18 @@ set_tests_properties(package_consumer_build PROPERTIES FIXTURES_REQUIRED pkg_con
                      FIXTURES_SETUP pkg_built LABELS package)
 set_tests_properties(package_consumer_run PROPERTIES FIXTURES_REQUIRED pkg_built LABELS package
                      PASS_REGULAR_EXPRESSION "converged: yes")
+
+# The Python tools (plotting, example generators), when Debian's python3 with matplotlib is
+# there (tools/install-deps.sh installs it).
+find_program(ETOPT_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(ETOPT_SYSTEM_PYTHON)
+  execute_process(COMMAND ${ETOPT_SYSTEM_PYTHON} -c "import matplotlib, numpy"
+                  RESULT_VARIABLE etopt_no_matplotlib OUTPUT_QUIET ERROR_QUIET)
+  if(etopt_no_matplotlib EQUAL 0)
+    add_test(NAME tools_python
+             COMMAND ${ETOPT_SYSTEM_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tools/tests -v)
+    set_tests_properties(tools_python PROPERTIES LABELS tools)
+  else()
+    message(STATUS "python3-matplotlib not found: the tools tests are skipped")
+  endif()
+endif()
