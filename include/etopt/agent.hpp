@@ -9,6 +9,9 @@
 // stepped by its own Boost.Odeint runge_kutta_dopri5 dense-output stepper. A change of g_i is
 // a kink of the plant's input: set_rate() advances the stepper to the kink (dense output),
 // then re-initialises it, so no step straddles a jump of the right-hand side.
+// Exactly linear plants (Plant::linear() set) with IntegratorSettings::exact_linear are
+// propagated in closed form instead (detail/linear_propagator.hpp): one 3x3 matrix
+// exponential per kink or query, no stepping.
 // Algorithm 1's initialisation: y_i(0) = x_i(0), e^_i(0) = ebar^_i(0) = 0.
 //
 // Used by Driver, or on its own in a controller: set_rate() when a neighbour's broadcast
@@ -20,10 +23,13 @@
 #include <cmath>
 #include <cstddef>
 #include <sstream>
+#include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "etopt/detail/broadcast_line.hpp"
+#include "etopt/detail/linear_propagator.hpp"
 #include "etopt/error.hpp"
 #include "etopt/ladrc_observer.hpp"
 
@@ -33,8 +39,21 @@ namespace etopt {
 struct IntegratorSettings {
   double rel_tol = 1e-8;
   double abs_tol = 1e-10;
-  double max_dt = 0.0;  ///< 0: no limit
+  double max_dt = 0.0;       ///< 0: no limit
+  bool exact_linear = true;  ///< linear plants: closed-form propagation between kinks
 };
+
+namespace detail {
+template <class P, class = void>
+struct has_linear : std::false_type {};
+template <class P>
+struct has_linear<P, std::void_t<decltype(std::declval<const P&>().linear())>> : std::true_type {};
+template <class O, class = void>
+struct has_ladrc_params : std::false_type {};
+template <class O>
+struct has_ladrc_params<O, std::void_t<decltype(std::declval<const O&>().params().alpha)>>
+    : std::true_type {};
+}  // namespace detail
 
 template <class Plant, class Observer = LadrcObserver<double>>
 class Agent {
@@ -74,7 +93,10 @@ class Agent {
   /// dy/dt = g from t on. With the physical layer on, the plant is first advanced to t under
   /// the old g and its stepper restarted there.
   void set_rate(double t, double g) {
-    if (physical_) {
+    if (exact_) {
+      advance_to(t);
+      line_.set_rate(t, g);
+    } else if (physical_) {
       State s = advance_to(t);
       s[3] = line_.value(t);
       line_.set_rate(t, g);
@@ -96,18 +118,47 @@ class Agent {
                    : odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
                                                odeint::runge_kutta_dopri5<State>());
     physical_ = true;
+    exact_ = false;
+    if constexpr (detail::has_linear<Plant>::value && detail::has_ladrc_params<Observer>::value) {
+      if (settings.exact_linear) {
+        if (const auto lc = plant_.linear()) {
+          const auto& op = observer_.params();
+          propagator_ = detail::LinearPropagator::make(lc->a, lc->b, lc->true_a, lc->true_b, op.eps,
+                                                       op.k1, op.k2, op.alpha);
+          if (propagator_) {
+            exact_ = true;
+            z_t_ = t0;
+            return;
+          }
+        }
+      }
+    }
     dt_guess_ = 0.1 * observer_.eps();
     if (settings.max_dt > 0 && dt_guess_ > settings.max_dt) dt_guess_ = settings.max_dt;
     stepper_.initialize(state_, t0, dt_guess_);
     started_ = true;
   }
   bool physical() const noexcept { return physical_; }
+  /// True when the plant is propagated in closed form (exactly linear plant).
+  bool exact() const noexcept { return exact_; }
 
   /// The local state at time t (not before the last kink or query): steps the dense-output
   /// stepper as far as needed and interpolates.
   const State& advance_to(double t) {
     if (!physical_) {
       state_ = {line_.value(t), 0.0, 0.0, line_.value(t)};
+      return state_;
+    }
+    if (exact_) {
+      if (t != z_t_) {
+        const Eigen::Vector3d z0(state_[0], state_[1], state_[2]);
+        const Eigen::Vector3d z =
+            propagator_->propagate(z0, t - z_t_, line_.value(z_t_), line_.value(t), line_.rate());
+        state_ = {z[0], z[1], z[2], line_.value(t)};
+        z_t_ = t;
+        ++steps_;
+        check_finite(state_, t);
+      }
       return state_;
     }
     try {
@@ -147,6 +198,7 @@ class Agent {
   }
 
   std::size_t rhs_evaluations() const noexcept { return rhs_evaluations_; }
+  /// Accepted odeint steps, or closed-form propagations on the exact path.
   std::size_t steps() const noexcept { return steps_; }
 
   /// Replaces the physical state (e.g. the monolithic continuous baseline writes back here).
@@ -190,6 +242,9 @@ class Agent {
   double dt_guess_ = 1e-3;
   bool physical_ = false;
   bool started_ = false;
+  bool exact_ = false;
+  std::optional<detail::LinearPropagator> propagator_;
+  double z_t_ = 0.0;  ///< time of state_ on the exact path
   std::size_t steps_ = 0;
   mutable std::size_t rhs_evaluations_ = 0;
 };
