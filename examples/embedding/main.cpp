@@ -3,8 +3,8 @@
 // concave; these give the stated optimum (0.7, 0.3, 0.3, 0.7)), four constraints of rank 3,
 // uncertain plants dx = (a + da) x + (b + db) u, the decentralized trigger and one LADRC
 // observer per agent. Prints the converged states and the broadcast counts.
-#include <etopt/etopt.hpp>
 #include <cstdio>
+#include <etopt/etopt.hpp>
 
 int main() {
   using namespace etopt;
@@ -15,8 +15,9 @@ int main() {
   C.setFromTriplets(terms.begin(), terms.end());
   ProblemOptions options;
   options.cost_scale = 0.04;  // why: examples/resource_allocation/README.md
-  Problem problem({Cost::quadratic(5), Cost::quadratic(15), Cost::quadratic(20), Cost::quadratic(10)},
-                  C, Eigen::VectorXd::Ones(4), options, names);
+  Problem problem(
+      {Cost::quadratic(5), Cost::quadratic(15), Cost::quadratic(20), Cost::quadratic(10)}, C,
+      Eigen::VectorXd::Ones(4), options, names);
   const double a[] = {-2, -3, -4, -5}, b[] = {2, 3, 4, 5};
   const double da[] = {0.4, -0.6, 0.8, -1.0}, db[] = {0.2, -0.3, 0.4, -0.5};  // the unknown truth
   std::vector<Agent<LinearPlant>> agents;
@@ -24,10 +25,11 @@ int main() {
     agents.emplace_back(names[i], LinearPlant(a[i], b[i], da[i], db[i]),
                         LadrcObserver<double>({0.01, 2.0, 1.0, -5.0}), 0.0);
   const Index count = problem.n() + problem.m();
-  Trigger<double> trigger(Trigger<double>::automatic(TriggerRule::decentralized, count,
-                                                     admissible_gamma(problem.M_lo(), problem.M_hi()),
-                                                     admissible_kappa(problem.M_lo(), problem.M_hi())),
-                          count);
+  Trigger<double> trigger(
+      Trigger<double>::automatic(TriggerRule::decentralized, count,
+                                 admissible_gamma(problem.M_lo(), problem.M_hi()),
+                                 admissible_kappa(problem.M_lo(), problem.M_hi())),
+      count);
   Driver<LinearPlant> driver(problem, Graph(4, {{0, 1}, {2, 3}, {0, 2}, {1, 3}}), trigger, agents);
   NullObserver quiet;
   driver.run(30.0, 0.0, quiet);

@@ -22,11 +22,12 @@
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <cstddef>
-#include <sstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "etopt/detail/broadcast_line.hpp"
 #include "etopt/detail/linear_propagator.hpp"
@@ -63,8 +64,11 @@ class Agent {
   using ObserverType = Observer;
 
   Agent(std::string name, Plant plant, Observer observer, double x0)
-      : name_(std::move(name)), plant_(std::move(plant)), observer_(std::move(observer)),
-        line_(x0), state_{x0, 0.0, 0.0, x0} {
+      : name_(std::move(name)),
+        plant_(std::move(plant)),
+        observer_(std::move(observer)),
+        line_(x0),
+        state_{x0, 0.0, 0.0, x0} {
     if (!std::isfinite(x0))
       throw invalid_model(name_ + ": initial state x0 = " + std::to_string(x0) + " is not finite");
   }
@@ -90,49 +94,44 @@ class Agent {
   /// integrate y elsewhere (the continuous baseline).
   void reset_line(double t, double y) noexcept { line_.reset(t, y); }
 
-  /// dy/dt = g from t on. With the physical layer on, the plant is first advanced to t under
-  /// the old g and its stepper restarted there.
+  /// dy/dt = g from t on. With the physical layer on, the kink of the plant's input at t is
+  /// queued: the plant is advanced through its queued kinks lazily, by advance_to() (the
+  /// physical layer never feeds back into y, so deferring it is exact).
   void set_rate(double t, double g) {
-    if (exact_) {
-      advance_to(t);
-      line_.set_rate(t, g);
-    } else if (physical_) {
-      State s = advance_to(t);
-      s[3] = line_.value(t);
-      line_.set_rate(t, g);
-      stepper_.initialize(s, t, next_dt());
-      started_ = true;
-    } else {
-      line_.set_rate(t, g);
-    }
+    line_.set_rate(t, g);
+    if (physical_) pending_.push_back({t, line_.value(t), g});
   }
+  /// Kinks queued for the physical layer.
+  std::size_t pending_kinks() const noexcept { return pending_.size(); }
 
   // ---- physical layer -------------------------------------------------------------------
   /// Turns on the plant/observer simulation from time t0 (state as constructed).
   void enable_physical(const IntegratorSettings& settings, double t0 = 0.0) {
     namespace odeint = boost::numeric::odeint;
     settings_ = settings;
-    stepper_ = settings.max_dt > 0
-                   ? odeint::make_dense_output(settings.abs_tol, settings.rel_tol, settings.max_dt,
-                                               odeint::runge_kutta_dopri5<State>())
-                   : odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
-                                               odeint::runge_kutta_dopri5<State>());
     physical_ = true;
     exact_ = false;
+    pending_.clear();
+    py_ = line_.value(t0);
+    pt_ = t0;
+    pg_ = line_.rate();
+    z_t_ = t0;
     if constexpr (detail::has_linear<Plant>::value && detail::has_ladrc_params<Observer>::value) {
       if (settings.exact_linear) {
         if (const auto lc = plant_.linear()) {
           const auto& op = observer_.params();
           propagator_ = detail::LinearPropagator::make(lc->a, lc->b, lc->true_a, lc->true_b, op.eps,
                                                        op.k1, op.k2, op.alpha);
-          if (propagator_) {
-            exact_ = true;
-            z_t_ = t0;
-            return;
-          }
+          exact_ = propagator_.has_value();
         }
       }
     }
+    if (exact_) return;
+    stepper_ = settings.max_dt > 0
+                   ? odeint::make_dense_output(settings.abs_tol, settings.rel_tol, settings.max_dt,
+                                               odeint::runge_kutta_dopri5<State>())
+                   : odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
+                                               odeint::runge_kutta_dopri5<State>());
     dt_guess_ = 0.1 * observer_.eps();
     if (settings.max_dt > 0 && dt_guess_ > settings.max_dt) dt_guess_ = settings.max_dt;
     stepper_.initialize(state_, t0, dt_guess_);
@@ -142,44 +141,29 @@ class Agent {
   /// True when the plant is propagated in closed form (exactly linear plant).
   bool exact() const noexcept { return exact_; }
 
-  /// The local state at time t (not before the last kink or query): steps the dense-output
-  /// stepper as far as needed and interpolates.
+  /// The local state at time t, which must not precede an earlier query: works through the
+  /// queued kinks up to t (at each: advance with dense output, then restart the stepper with
+  /// the new slope), then advances to t.
   const State& advance_to(double t) {
     if (!physical_) {
       state_ = {line_.value(t), 0.0, 0.0, line_.value(t)};
       return state_;
     }
-    if (exact_) {
-      if (t != z_t_) {
-        const Eigen::Vector3d z0(state_[0], state_[1], state_[2]);
-        const Eigen::Vector3d z =
-            propagator_->propagate(z0, t - z_t_, line_.value(z_t_), line_.value(t), line_.rate());
-        state_ = {z[0], z[1], z[2], line_.value(t)};
-        z_t_ = t;
-        ++steps_;
-        check_finite(state_, t);
-      }
-      return state_;
+    std::size_t k = 0;
+    for (; k < pending_.size() && pending_[k].t <= t; ++k) {
+      const Kink& kink = pending_[k];
+      step_to(kink.t);
+      py_ = kink.y;
+      pt_ = kink.t;
+      pg_ = kink.g;
+      state_[3] = py_;
+      if (!exact_) stepper_.initialize(state_, kink.t, next_dt());
     }
-    try {
-      while (stepper_.current_time() < t) {
-        stepper_.do_step(System{this});
-        ++steps_;
-        check_finite(stepper_.current_state(), stepper_.current_time());
-      }
-    } catch (const boost::numeric::odeint::odeint_error& e) {
-      std::ostringstream os;
-      os.precision(17);
-      os << name_ << ": the stepper cannot make progress near t = " << stepper_.current_time()
-         << " (" << e.what() << "); likely cause: eps = " << observer_.eps()
-         << " too small for the tolerances or max_dt";
-      throw numerical_failure(os.str(), name_, stepper_.current_time());
-    }
-    if (t == stepper_.current_time())
-      state_ = stepper_.current_state();
+    if (k == pending_.size())
+      pending_.clear();
     else
-      stepper_.calc_state(t, state_);
-    state_[3] = line_.value(t);
+      pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(k));
+    step_to(t);
     return state_;
   }
 
@@ -206,14 +190,53 @@ class Agent {
   const State& state() const noexcept { return state_; }
 
  private:
+  struct Kink {
+    double t, y, g;
+  };
   struct System {
     const Agent* agent;
-    void operator()(const State& s, State& ds, double t) const {
-      agent->rhs(s, ds, t, agent->line_.rate());
-    }
+    void operator()(const State& s, State& ds, double t) const { agent->rhs(s, ds, t, agent->pg_); }
   };
   using Stepper = typename boost::numeric::odeint::result_of::make_dense_output<
       boost::numeric::odeint::runge_kutta_dopri5<State>>::type;
+
+  /// The plant's input y between its kinks.
+  double phys_y(double t) const noexcept { return py_ + pg_ * (t - pt_); }
+
+  /// Advances state_ to t under the current input slope pg_ (no kink in between).
+  void step_to(double t) {
+    if (exact_) {
+      if (t != z_t_) {
+        const Eigen::Vector3d z0(state_[0], state_[1], state_[2]);
+        const Eigen::Vector3d z =
+            propagator_->propagate(z0, t - z_t_, phys_y(z_t_), phys_y(t), pg_);
+        state_ = {z[0], z[1], z[2], phys_y(t)};
+        z_t_ = t;
+        ++steps_;
+        check_finite(state_, t);
+      }
+      return;
+    }
+    try {
+      while (stepper_.current_time() < t) {
+        stepper_.do_step(System{this});
+        ++steps_;
+        check_finite(stepper_.current_state(), stepper_.current_time());
+      }
+    } catch (const boost::numeric::odeint::odeint_error& e) {
+      std::ostringstream os;
+      os.precision(17);
+      os << name_ << ": the stepper cannot make progress near t = " << stepper_.current_time()
+         << " (" << e.what() << "); likely cause: eps = " << observer_.eps()
+         << " too small for the tolerances or max_dt";
+      throw numerical_failure(os.str(), name_, stepper_.current_time());
+    }
+    if (t == stepper_.current_time())
+      state_ = stepper_.current_state();
+    else
+      stepper_.calc_state(t, state_);
+    state_[3] = phys_y(t);
+  }
 
   double next_dt() const {
     double dt = started_ ? stepper_.current_time_step() : dt_guess_;
@@ -239,6 +262,8 @@ class Agent {
   State state_;
   Stepper stepper_;
   IntegratorSettings settings_;
+  std::vector<Kink> pending_;
+  double py_ = 0.0, pt_ = 0.0, pg_ = 0.0;  ///< the physical layer's input line
   double dt_guess_ = 1e-3;
   bool physical_ = false;
   bool started_ = false;

@@ -82,8 +82,9 @@ class SmoothCost {
 class Cost {
  public:
   Cost(QuadraticCost q) : quadratic_(q), is_quadratic_(true) {}  // NOLINT: implicit on purpose
-  Cost(SmoothCost s)                                              // NOLINT: implicit on purpose
-      : quadratic_(1.0), smooth_(std::make_shared<const SmoothCost>(std::move(s))),
+  Cost(SmoothCost s)                                             // NOLINT: implicit on purpose
+      : quadratic_(1.0),
+        smooth_(std::make_shared<const SmoothCost>(std::move(s))),
         is_quadratic_(false) {}
 
   static Cost quadratic(double a, double b = 0.0, double c = 0.0) {

@@ -35,6 +35,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -43,6 +44,7 @@
 
 #include "etopt/agent.hpp"
 #include "etopt/detail/indexed_heap.hpp"
+#include "etopt/detail/thread_pool.hpp"
 #include "etopt/error.hpp"
 #include "etopt/graph.hpp"
 #include "etopt/ladrc_observer.hpp"
@@ -61,6 +63,8 @@ struct DriverOptions {
   IntegratorSettings integrator;      ///< the physical layer's tolerances
   double event_tol = 1e-12;           ///< trigger instants are located to this many seconds
   bool predict_roots = true;          ///< false: bracket by marching only (pure bisection)
+  int threads = 1;                    ///< physical layer on this many threads (same results)
+  std::size_t kink_budget = 1 << 16;  ///< queued plant kinks before a forced catch-up
 };
 
 /// One broadcast: agent index a (real: a < n, virtual: a = n + l), its cause and value.
@@ -83,11 +87,11 @@ struct ScenarioChange {
   enum class Kind { rhs_value, rhs_scale, cost, disconnect };
   double at = 0.0;
   Kind kind = Kind::rhs_value;
-  Index index = 0;             ///< constraint (rhs_*) or agent (cost)
-  double value = 0.0;          ///< new raw rhs, or the scale factor
-  std::optional<Cost> cost;    ///< the new cost (cost)
-  std::vector<Index> agents;   ///< leaving agents (disconnect)
-  std::string label;           ///< for messages, e.g. "scenario[2] (t = 4)"
+  Index index = 0;            ///< constraint (rhs_*) or agent (cost)
+  double value = 0.0;         ///< new raw rhs, or the scale factor
+  std::optional<Cost> cost;   ///< the new cost (cost)
+  std::vector<Index> agents;  ///< leaving agents (disconnect)
+  std::string label;          ///< for messages, e.g. "scenario[2] (t = 4)"
 
   static ScenarioChange rhs_value(double at, Index l, double v) {
     ScenarioChange c;
@@ -139,26 +143,35 @@ class Driver {
 
   Driver(Problem problem, Graph graph, Trigger<double> trigger, std::vector<AgentType> agents,
          DriverOptions options = {})
-      : problem_(std::move(problem)), graph_(std::move(graph)),
-        aug_(graph_, problem_.C()), trigger_(std::move(trigger)), agents_(std::move(agents)),
-        options_(options), virt_(static_cast<std::size_t>(problem_.m())),
+      : problem_(std::move(problem)),
+        graph_(std::move(graph)),
+        aug_(graph_, problem_.C()),
+        trigger_(std::move(trigger)),
+        agents_(std::move(agents)),
+        options_(options),
+        virt_(static_cast<std::size_t>(problem_.m())),
         heap_(static_cast<std::size_t>(problem_.n() + problem_.m())) {
     const Index n = problem_.n(), m = problem_.m();
     if (static_cast<Index>(agents_.size()) != n)
-      throw invalid_model("driver: " + std::to_string(agents_.size()) + " agents given, expected n = " +
-                          std::to_string(n) + " (one per cost)");
+      throw invalid_model("driver: " + std::to_string(agents_.size()) +
+                          " agents given, expected n = " + std::to_string(n) + " (one per cost)");
     if (graph_.size() != n)
       throw invalid_model("driver: graph has " + std::to_string(graph_.size()) +
                           " nodes, expected n = " + std::to_string(n));
     if (!graph_.connected())
-      throw invalid_model("communication graph is not connected; the algorithm needs a connected graph");
+      throw invalid_model(
+          "communication graph is not connected; the algorithm needs a connected graph");
+    if (options_.threads < 1)
+      throw invalid_model("threads = " + std::to_string(options_.threads) + " must be >= 1");
+    pool_ = std::make_unique<detail::ThreadPool>(options_.threads);
     if (!(options_.event_tol > 0 && std::isfinite(options_.event_tol)))
       throw invalid_model("event_tol = " + num(options_.event_tol) + " must be finite and > 0");
     if (trigger_.uses_threshold_family() &&
         static_cast<Index>(trigger_.params().gamma.size()) != n + m)
       throw invalid_model("trigger has " + std::to_string(trigger_.params().gamma.size()) +
                           " gamma values, expected n + m = " + std::to_string(n + m));
-    for (const auto& w : problem_.warnings()) warnings_.push_back(w);
+    for (const auto& w : problem_.warnings())
+      warnings_.push_back(w);
     if (options_.lagrangian == Lagrangian::augmented) {
       if (auto miss = problem_.first_missing_edge(graph_)) {
         const auto [l, j, k] = *miss;
@@ -186,9 +199,9 @@ class Driver {
         if (!c.holds) {
           std::ostringstream os;
           os.precision(6);
-          os << "observer: " << a.name() << ": the paper's sufficient condition (L_p + rho_b/|b|) k2 = "
-             << c.lhs << " < L(k1, k2) = " << c.L
-             << " does not hold (it is sufficient, not necessary)";
+          os << "observer: " << a.name()
+             << ": the paper's sufficient condition (L_p + rho_b/|b|) k2 = " << c.lhs
+             << " < L(k1, k2) = " << c.L << " does not hold (it is sufficient, not necessary)";
           warnings_.push_back(os.str());
         }
       }
@@ -202,13 +215,28 @@ class Driver {
     cause_.assign(static_cast<std::size_t>(n + m), BroadcastCause::threshold);
     resid_.assign(static_cast<std::size_t>(m), 0.0);
     resid_updates_.assign(static_cast<std::size_t>(m), 0);
+    phys_dirty_flag_.assign(static_cast<std::size_t>(n), 0);
+    traced_.resize(static_cast<std::size_t>(n));
+    for (Index i = 0; i < n; ++i)
+      traced_[static_cast<std::size_t>(i)] = i;
     rebuild_structure();
+  }
+
+  /// The agents whose samples will be read at output times (default: all). Their physical
+  /// layers are brought to each output time together, on DriverOptions::threads threads;
+  /// the others are advanced only when their queued kinks exceed the budget, or at the end.
+  void set_traced(std::vector<Index> agents) {
+    for (Index i : agents)
+      if (i < 0 || i >= n())
+        throw invalid_model("traced agent index " + std::to_string(i) + " out of range");
+    traced_ = std::move(agents);
   }
 
   /// Adds a timed change; changes run in time order (stable for equal times).
   void schedule(ScenarioChange change) {
     if (!std::isfinite(change.at) || change.at <= 0.0)
-      throw invalid_model("scenario change at t = " + num(change.at) + " must be at a finite time > 0");
+      throw invalid_model("scenario change at t = " + num(change.at) +
+                          " must be at a finite time > 0");
     if (change.label.empty()) change.label = "scenario change at t = " + num(change.at);
     auto pos = std::upper_bound(scenario_.begin() + static_cast<std::ptrdiff_t>(next_scenario_),
                                 scenario_.end(), change.at,
@@ -220,10 +248,12 @@ class Driver {
   template <class Obs>
   void run(double t_end, double output_dt, Obs& obs) {
     if (!(std::isfinite(t_end) && t_end > t_))
-      throw invalid_model("t_end = " + num(t_end) + " must be finite and > the current time " + num(t_));
+      throw invalid_model("t_end = " + num(t_end) + " must be finite and > the current time " +
+                          num(t_));
     horizon_ = t_end;
     if (!started_)
-      for (const auto& w : warnings_) obs.on_warning(w);
+      for (const auto& w : warnings_)
+        obs.on_warning(w);
     if (trigger_.rule() == TriggerRule::continuous) {
       run_continuous(t_end, output_dt, obs);
       return;
@@ -234,10 +264,12 @@ class Driver {
     for (;;) {
       const double ts = sample_time(k, output_dt, t_end);
       const double t_ev = next_event_time();
-      const double t_sc = next_scenario_ < scenario_.size() ? scenario_[next_scenario_].at
-                                                            : std::numeric_limits<double>::infinity();
+      const double t_sc = next_scenario_ < scenario_.size()
+                              ? scenario_[next_scenario_].at
+                              : std::numeric_limits<double>::infinity();
       const double T = std::min(t_ev, t_sc);
       if (ts <= t_end && ts < T) {
+        catch_up(ts, traced_);
         view.t = ts;
         obs.on_sample(ts, view);
         ++k;
@@ -252,6 +284,7 @@ class Driver {
         global_instant(t_ev, obs);
       }
     }
+    catch_up(t_end, all_agents());
     t_ = t_end;
     sampled_upto_ = t_end;
   }
@@ -269,7 +302,9 @@ class Driver {
   double gamma_bound() const noexcept { return gamma_bound_; }
   double kappa_bound() const noexcept { return kappa_bound_; }
   const AgentType& agent(Index i) const { return agents_[static_cast<std::size_t>(i)]; }
-  const VirtualAgent<double>& virtual_agent(Index l) const { return virt_[static_cast<std::size_t>(l)]; }
+  const VirtualAgent<double>& virtual_agent(Index l) const {
+    return virt_[static_cast<std::size_t>(l)];
+  }
   bool agent_active(Index i) const { return agent_active_[static_cast<std::size_t>(i)] != 0; }
   bool constraint_active(Index l) const { return row_active_[static_cast<std::size_t>(l)] != 0; }
   /// Broadcast count of agent a (real a < n, virtual n + l).
@@ -281,12 +316,14 @@ class Driver {
   }
   std::size_t broadcasts_total() const {
     std::size_t s = 0;
-    for (Index a = 0; a < n() + m(); ++a) s += broadcasts(a);
+    for (Index a = 0; a < n() + m(); ++a)
+      s += broadcasts(a);
     return s;
   }
   std::size_t rhs_evaluations() const {
     std::size_t s = continuous_rhs_;
-    for (const auto& a : agents_) s += a.rhs_evaluations();
+    for (const auto& a : agents_)
+      s += a.rhs_evaluations();
     return s;
   }
   /// Agent i at time t >= every earlier query (advances its physical layer).
@@ -371,7 +408,8 @@ class Driver {
                    : row_active_[static_cast<std::size_t>(a - n())] != 0;
   }
   double current_y(Index i) const {
-    if (trigger_.rule() == TriggerRule::continuous && started_) return cz_[static_cast<std::size_t>(i)];
+    if (trigger_.rule() == TriggerRule::continuous && started_)
+      return cz_[static_cast<std::size_t>(i)];
     return agent(i).y(t_);
   }
 
@@ -383,14 +421,15 @@ class Driver {
       for (Index a = 0; a < static_cast<Index>(p.gamma.size()); ++a)
         if (p.gamma[static_cast<std::size_t>(a)] >= gamma_bound_) {
           ++count;
-          if (worst < 0 || p.gamma[static_cast<std::size_t>(a)] > p.gamma[static_cast<std::size_t>(worst)]) worst = a;
+          if (worst < 0 ||
+              p.gamma[static_cast<std::size_t>(a)] > p.gamma[static_cast<std::size_t>(worst)])
+            worst = a;
         }
       if (count > 0)
-        warnings_.push_back("gamma: " + std::to_string(count) +
-                            " agent(s) have gamma above the admissible bound " + num(gamma_bound_) +
-                            " of [gamma_definition] (largest: " + name_of(worst) + " = " +
-                            num(p.gamma[static_cast<std::size_t>(worst)]) +
-                            "); convergence is not guaranteed");
+        warnings_.push_back(
+            "gamma: " + std::to_string(count) + " agent(s) have gamma above the admissible bound " +
+            num(gamma_bound_) + " of [gamma_definition] (largest: " + name_of(worst) + " = " +
+            num(p.gamma[static_cast<std::size_t>(worst)]) + "); convergence is not guaranteed");
     }
     // Between broadcasts each agent follows its frozen gradient: a forward-Euler step of
     // length ~gamma (exactly gamma with uniform gamma, ALGORITHM.md 4.1). It overshoots the
@@ -398,14 +437,16 @@ class Driver {
     // not exclude this for large M_hi, so say it.
     double step = 0.0;
     if (trigger_.uses_threshold_family() && p.rule != TriggerRule::absolute)
-      for (double g : p.gamma) step = std::max(step, g);
+      for (double g : p.gamma)
+        step = std::max(step, g);
     if (p.rule == TriggerRule::periodic) step = p.period;
     if (step * (problem_.M_hi() + 1.0) >= 2.0)
-      warnings_.push_back("stability: " + std::string(p.rule == TriggerRule::periodic ? "period" : "gamma") +
-                          " x (M_hi + 1) = " + num(step * (problem_.M_hi() + 1.0)) +
-                          " >= 2: between broadcasts agents follow frozen gradients for about this "
-                          "long, which overshoots the stiffest agent (forward-Euler stability needs "
-                          "< 2); expect oscillation or divergence - lower gamma or cost_scale");
+      warnings_.push_back(
+          "stability: " + std::string(p.rule == TriggerRule::periodic ? "period" : "gamma") +
+          " x (M_hi + 1) = " + num(step * (problem_.M_hi() + 1.0)) +
+          " >= 2: between broadcasts agents follow frozen gradients for about this "
+          "long, which overshoots the stiffest agent (forward-Euler stability needs "
+          "< 2); expect oscillation or divergence - lower gamma or cost_scale");
     if (p.rule == TriggerRule::centralized && p.kappa >= kappa_bound_)
       warnings_.push_back("kappa = " + num(p.kappa) + " is above the admissible bound " +
                           num(kappa_bound_) + " of [def.kappa]; convergence is not guaranteed");
@@ -469,7 +510,15 @@ class Driver {
     check_finite_rate(a, r, t);
     if (a < n()) {
       auto& ag = agents_[static_cast<std::size_t>(a)];
-      if (ag.rate() != r) ag.set_rate(t, r);
+      if (ag.rate() == r) return;
+      ag.set_rate(t, r);
+      if (ag.physical()) {
+        if (!phys_dirty_flag_[static_cast<std::size_t>(a)]) {
+          phys_dirty_flag_[static_cast<std::size_t>(a)] = 1;
+          phys_dirty_.push_back(a);
+        }
+        if (++pending_total_ >= options_.kink_budget) catch_up(t, {});
+      }
     } else {
       auto& v = virt_[static_cast<std::size_t>(a - n())];
       if (v.rate() != r) v.set_rate(t, r);
@@ -487,6 +536,32 @@ class Driver {
     } else {
       resid_[static_cast<std::size_t>(l)] += delta;
     }
+  }
+
+  std::vector<Index> all_agents() const {
+    std::vector<Index> all(static_cast<std::size_t>(n()));
+    for (Index i = 0; i < n(); ++i)
+      all[static_cast<std::size_t>(i)] = i;
+    return all;
+  }
+  /// Brings the physical layer of `agents` and of every agent with queued kinks to t, in
+  /// parallel (each agent is independent: results do not depend on the thread count).
+  void catch_up(double t, const std::vector<Index>& agents) {
+    if (!options_.physical || trigger_.rule() == TriggerRule::continuous) return;
+    work_.clear();
+    for (Index i : phys_dirty_)
+      work_.push_back(i);
+    for (Index i : agents)
+      if (!phys_dirty_flag_[static_cast<std::size_t>(i)]) work_.push_back(i);
+    for (Index i : phys_dirty_)
+      phys_dirty_flag_[static_cast<std::size_t>(i)] = 0;
+    phys_dirty_.clear();
+    pending_total_ = 0;
+    std::sort(work_.begin(), work_.end());
+    work_.erase(std::unique(work_.begin(), work_.end()), work_.end());
+    pool_->parallel_for(work_.size(), [&](std::size_t k) {
+      agents_[static_cast<std::size_t>(work_[k])].advance_to(t);
+    });
   }
 
   // ---- root location ------------------------------------------------------------------------
@@ -565,11 +640,13 @@ class Driver {
     if (!(dt > 0)) return std::numeric_limits<std::size_t>::max();
     if (sampled_upto_ < 0) return 0;
     auto k = static_cast<std::size_t>(std::floor(sampled_upto_ / dt));
-    while (static_cast<double>(k) * dt <= sampled_upto_) ++k;
+    while (static_cast<double>(k) * dt <= sampled_upto_)
+      ++k;
     return k;
   }
   static double sample_time(std::size_t k, double dt, double t_end) {
-    if (k == std::numeric_limits<std::size_t>::max()) return std::numeric_limits<double>::infinity();
+    if (k == std::numeric_limits<std::size_t>::max())
+      return std::numeric_limits<double>::infinity();
     const double t = static_cast<double>(k) * dt;
     if (t > t_end) {
       // t_end is always sampled: the first grid point past it is replaced by t_end.
@@ -589,11 +666,13 @@ class Driver {
     march_step_ = 1e-3;
     if (trigger_.uses_threshold_family()) {
       double rmin = std::numeric_limits<double>::infinity();
-      for (Index a = 0; a < nn + mm; ++a) rmin = std::min(rmin, trigger_.r_min(a));
+      for (Index a = 0; a < nn + mm; ++a)
+        rmin = std::min(rmin, trigger_.r_min(a));
       march_step_ = std::max(options_.event_tol, 0.25 * rmin);
     }
     if (options_.physical)
-      for (auto& a : agents_) a.enable_physical(options_.integrator, 0.0);
+      for (auto& a : agents_)
+        a.enable_physical(options_.integrator, 0.0);
     broadcast_all(0.0, BroadcastCause::init, obs);
     if (trigger_.rule() == TriggerRule::periodic) period_index_ = 0;
     schedule_after_global(0.0);
@@ -613,25 +692,31 @@ class Driver {
   void refresh_rates(double t) {
     const Index nn = n(), mm = m();
     for (Index l = 0; l < mm; ++l) {
-      resid_[static_cast<std::size_t>(l)] = row_active_[static_cast<std::size_t>(l)] ? residual_exact(l) : 0.0;
+      resid_[static_cast<std::size_t>(l)] =
+          row_active_[static_cast<std::size_t>(l)] ? residual_exact(l) : 0.0;
       resid_updates_[static_cast<std::size_t>(l)] = 0;
     }
-    for (Index i = 0; i < nn; ++i) set_rate(i, t, compute_g(i));
+    for (Index i = 0; i < nn; ++i)
+      set_rate(i, t, compute_g(i));
     for (Index l = 0; l < mm; ++l)
-      set_rate(nn + l, t, row_active_[static_cast<std::size_t>(l)] ? resid_[static_cast<std::size_t>(l)] : 0.0);
+      set_rate(
+          nn + l, t,
+          row_active_[static_cast<std::size_t>(l)] ? resid_[static_cast<std::size_t>(l)] : 0.0);
   }
   /// After an all-agent broadcast at t: schedule the next instant(s).
   void schedule_after_global(double t) {
     const Index nn = n(), mm = m();
     if (trigger_.rule() == TriggerRule::continuous) return;
     if (trigger_.uses_threshold_family()) {
-      for (Index a = 0; a < nn + mm; ++a) reschedule(a, t);
+      for (Index a = 0; a < nn + mm; ++a)
+        reschedule(a, t);
       return;
     }
     if (trigger_.rule() == TriggerRule::periodic) {
       const double T = trigger_.params().period;
       std::size_t k = period_index_ + 1;
-      while (static_cast<double>(k) * T <= t + options_.event_tol) ++k;
+      while (static_cast<double>(k) * T <= t + options_.event_tol)
+        ++k;
       period_index_ = k - 1;
       global_next_ = static_cast<double>(k) * T;
       return;
@@ -639,20 +724,23 @@ class Driver {
     // centralized: A tau^2 >= h with e = tau (g, r) since everybody broadcast at t.
     double g2 = 0.0, r2 = 0.0;
     for (Index i = 0; i < nn; ++i)
-      if (agent_active(i)) g2 += agents_[static_cast<std::size_t>(i)].rate() * agents_[static_cast<std::size_t>(i)].rate();
+      if (agent_active(i))
+        g2 += agents_[static_cast<std::size_t>(i)].rate() *
+              agents_[static_cast<std::size_t>(i)].rate();
     for (Index l = 0; l < mm; ++l)
-      if (row_active_[static_cast<std::size_t>(l)]) r2 += resid_[static_cast<std::size_t>(l)] * resid_[static_cast<std::size_t>(l)];
+      if (row_active_[static_cast<std::size_t>(l)])
+        r2 += resid_[static_cast<std::size_t>(l)] * resid_[static_cast<std::size_t>(l)];
     const auto c = trigger_.central(g2, r2, problem_.M_lo(), problem_.M_hi());
     if (!(c.A > 0)) {
       global_next_ = std::numeric_limits<double>::infinity();
       return;
     }
     if (!(c.h > 0))
-      throw numerical_failure("centralized rule: h = " + num(c.h) + " <= 0 at t = " + num(t) +
-                                  " while the agents are not at equilibrium; kappa = " +
-                                  num(trigger_.params().kappa) + " must be below the admissible bound " +
-                                  num(kappa_bound_),
-                              "trigger", t);
+      throw numerical_failure(
+          "centralized rule: h = " + num(c.h) + " <= 0 at t = " + num(t) +
+              " while the agents are not at equilibrium; kappa = " + num(trigger_.params().kappa) +
+              " must be below the admissible bound " + num(kappa_bound_),
+          "trigger", t);
     // LHS(t) = (2 + M_hi)/kappa ||e_y||^2 + 3/(2 kappa) ||e_mu||^2 evaluated from the lines.
     auto fires = [&](double tt) {
       const double tau = tt - t;
@@ -664,8 +752,8 @@ class Driver {
   /// periodic / centralized instant: every active agent broadcasts.
   template <class Obs>
   void global_instant(double T, Obs& obs) {
-    const BroadcastCause cause =
-        trigger_.rule() == TriggerRule::periodic ? BroadcastCause::periodic : BroadcastCause::central;
+    const BroadcastCause cause = trigger_.rule() == TriggerRule::periodic ? BroadcastCause::periodic
+                                                                          : BroadcastCause::central;
     broadcast_all(T, cause, obs);
     schedule_after_global(T);
   }
@@ -721,10 +809,12 @@ class Driver {
             update_residual(e.index, e.coef * d);
             mark(dirty_, nn + e.index);
             if (augmented())
-              for (const auto& f : rows_[static_cast<std::size_t>(e.index)]) mark(dirty_, f.index);
+              for (const auto& f : rows_[static_cast<std::size_t>(e.index)])
+                mark(dirty_, f.index);
           }
         } else {
-          for (const auto& f : rows_[static_cast<std::size_t>(a - nn)]) mark(dirty_, f.index);
+          for (const auto& f : rows_[static_cast<std::size_t>(a - nn)])
+            mark(dirty_, f.index);
         }
       }
       for (Index a : dirty_) {
@@ -735,7 +825,8 @@ class Driver {
       // Candidates of the next round: rate changed, or a G^a-neighbour broadcast now.
       candidates_ = dirty_;
       for (Index a : firing_)
-        for (Index b : aug_.neighbours(a)) mark(candidates_, b);
+        for (Index b : aug_.neighbours(a))
+          mark(candidates_, b);
       next_.clear();
       for (Index c : candidates_) {
         if (fired_[static_cast<std::size_t>(c)] == instant_id_ || !active(c)) continue;
@@ -751,7 +842,8 @@ class Driver {
       std::sort(next_.begin(), next_.end());
       firing_.swap(next_);
     }
-    for (Index a : touched_) reschedule(a, T);
+    for (Index a : touched_)
+      reschedule(a, T);
   }
 
   template <class Obs>
@@ -761,8 +853,11 @@ class Driver {
       case ScenarioChange::Kind::rhs_value:
       case ScenarioChange::Kind::rhs_scale: {
         if (c.index < 0 || c.index >= mm)
-          throw invalid_model(c.label + ": constraint index " + std::to_string(c.index) + " out of range");
-        const double v = c.kind == ScenarioChange::Kind::rhs_value ? c.value : c.value * problem_.raw_d()[c.index];
+          throw invalid_model(c.label + ": constraint index " + std::to_string(c.index) +
+                              " out of range");
+        const double v = c.kind == ScenarioChange::Kind::rhs_value
+                             ? c.value
+                             : c.value * problem_.raw_d()[c.index];
         try {
           problem_ = problem_.with_rhs(c.index, v, false);
         } catch (const invalid_model& e) {
@@ -772,7 +867,8 @@ class Driver {
       }
       case ScenarioChange::Kind::cost: {
         if (c.index < 0 || c.index >= nn || !c.cost)
-          throw invalid_model(c.label + ": agent index " + std::to_string(c.index) + " out of range");
+          throw invalid_model(c.label + ": agent index " + std::to_string(c.index) +
+                              " out of range");
         try {
           problem_ = problem_.with_cost(c.index, *c.cost);
         } catch (const invalid_model& e) {
@@ -784,7 +880,8 @@ class Driver {
             if (trigger_.gamma(a) >= bound) {
               const std::string w = c.label + ": the new cost of " + problem_.agent_name(c.index) +
                                     " lowers the admissible gamma bound to " + num(bound) +
-                                    "; gamma is kept (" + name_of(a) + " = " + num(trigger_.gamma(a)) + ")";
+                                    "; gamma is kept (" + name_of(a) + " = " +
+                                    num(trigger_.gamma(a)) + ")";
               warnings_.push_back(w);
               obs.on_warning(w);
               break;
@@ -803,7 +900,8 @@ class Driver {
         for (Index i = 0; i < nn; ++i)
           if (removed[static_cast<std::size_t>(i)]) still[static_cast<std::size_t>(i)] = 0;
         if (!graph_.connected(still))
-          throw invalid_model(c.label + ": disconnecting these agents leaves the communication graph "
+          throw invalid_model(c.label +
+                              ": disconnecting these agents leaves the communication graph "
                               "disconnected; the remaining agents must stay connected");
         try {
           problem_ = problem_.without_agents(removed);
@@ -811,7 +909,8 @@ class Driver {
           throw invalid_model(c.label + ": " + e.what());
         }
         agent_active_ = still;
-        for (Index l = 0; l < mm; ++l) row_active_[static_cast<std::size_t>(l)] = problem_.constraint_active(l);
+        for (Index l = 0; l < mm; ++l)
+          row_active_[static_cast<std::size_t>(l)] = problem_.constraint_active(l);
         rebuild_structure();
         for (Index i = 0; i < nn; ++i)
           if (!agent_active(i)) set_rate(i, T, 0.0);
@@ -825,11 +924,15 @@ class Driver {
   template <class Obs>
   void apply_scenario(double T, Obs& obs) {
     std::size_t last = next_scenario_;
-    while (last < scenario_.size() && scenario_[last].at <= T + options_.event_tol) ++last;
+    while (last < scenario_.size() && scenario_[last].at <= T + options_.event_tol)
+      ++last;
+    catch_up(T, all_agents());
     View view(*this);
     view.t = T;
-    for (std::size_t k = next_scenario_; k < last; ++k) obs.on_scenario(T, view, scenario_[k]);
-    for (std::size_t k = next_scenario_; k < last; ++k) apply_change(T, scenario_[k], obs);
+    for (std::size_t k = next_scenario_; k < last; ++k)
+      obs.on_scenario(T, view, scenario_[k]);
+    for (std::size_t k = next_scenario_; k < last; ++k)
+      apply_change(T, scenario_[k], obs);
     try {
       problem_.check_consistency();
     } catch (const invalid_model& e) {
@@ -862,7 +965,8 @@ class Driver {
       double r = 0.0;
       if (row_active_[static_cast<std::size_t>(l)]) {
         r = -d_[l];
-        for (const auto& e : rows_[static_cast<std::size_t>(l)]) r += e.coef * z[static_cast<std::size_t>(e.index)];
+        for (const auto& e : rows_[static_cast<std::size_t>(l)])
+          r += e.coef * z[static_cast<std::size_t>(e.index)];
       }
       resid_[static_cast<std::size_t>(l)] = r;
       dz[static_cast<std::size_t>(nn + l)] = r;
@@ -906,25 +1010,31 @@ class Driver {
     namespace odeint = boost::numeric::odeint;
     const Index nn = n(), mm = m();
     const auto& is = options_.integrator;
-    using Stepper = typename odeint::result_of::make_dense_output<odeint::runge_kutta_dopri5<CState>>::type;
+    using Stepper =
+        typename odeint::result_of::make_dense_output<odeint::runge_kutta_dopri5<CState>>::type;
     Stepper stepper = is.max_dt > 0
-                          ? odeint::make_dense_output(is.abs_tol, is.rel_tol, is.max_dt, odeint::runge_kutta_dopri5<CState>())
-                          : odeint::make_dense_output(is.abs_tol, is.rel_tol, odeint::runge_kutta_dopri5<CState>());
+                          ? odeint::make_dense_output(is.abs_tol, is.rel_tol, is.max_dt,
+                                                      odeint::runge_kutta_dopri5<CState>())
+                          : odeint::make_dense_output(is.abs_tol, is.rel_tol,
+                                                      odeint::runge_kutta_dopri5<CState>());
     auto sys = [this](const CState& z, CState& dz, double t) { continuous_rhs(z, dz, t); };
     if (!started_) {
       started_ = true;
-      const std::size_t size = static_cast<std::size_t>(nn + mm) + (options_.physical ? 3 * static_cast<std::size_t>(nn) : 0);
+      const std::size_t size = static_cast<std::size_t>(nn + mm) +
+                               (options_.physical ? 3 * static_cast<std::size_t>(nn) : 0);
       cz_.assign(size, 0.0);
       for (Index i = 0; i < nn; ++i) {
         const auto ii = static_cast<std::size_t>(i);
         cz_[ii] = agents_[ii].y(0.0);
-        if (options_.physical) cz_[static_cast<std::size_t>(nn + mm) + 3 * ii] = agents_[ii].state()[0];
+        if (options_.physical)
+          cz_[static_cast<std::size_t>(nn + mm) + 3 * ii] = agents_[ii].state()[0];
       }
       continuous_broadcast_all(0.0, BroadcastCause::init, obs);
     }
     double dt0 = 1e-3;
     if (options_.physical)
-      for (const auto& a : agents_) dt0 = std::min(dt0, 0.1 * a.observer().eps());
+      for (const auto& a : agents_)
+        dt0 = std::min(dt0, 0.1 * a.observer().eps());
     stepper.initialize(cz_, t_, dt0);
     View view(*this);
     std::size_t k = first_sample_index(output_dt);
@@ -934,17 +1044,21 @@ class Driver {
           stepper.do_step(sys);
           for (std::size_t q = 0; q < cz_.size(); ++q)
             if (!std::isfinite(stepper.current_state()[q])) {
-              const Index who = q < static_cast<std::size_t>(nn + mm) ? static_cast<Index>(q)
-                                                                      : static_cast<Index>((q - static_cast<std::size_t>(nn + mm)) / 3);
-              throw numerical_failure(name_of(who) + ": non-finite state at t = " + num(stepper.current_time()) +
-                                          "; likely cause: eps too small for the tolerances or max_dt",
-                                      name_of(who), stepper.current_time());
+              const Index who =
+                  q < static_cast<std::size_t>(nn + mm)
+                      ? static_cast<Index>(q)
+                      : static_cast<Index>((q - static_cast<std::size_t>(nn + mm)) / 3);
+              throw numerical_failure(
+                  name_of(who) + ": non-finite state at t = " + num(stepper.current_time()) +
+                      "; likely cause: eps too small for the tolerances or max_dt",
+                  name_of(who), stepper.current_time());
             }
         }
       } catch (const odeint::odeint_error& e) {
-        throw numerical_failure(std::string("continuous baseline: the stepper cannot make progress near t = ") +
-                                    num(stepper.current_time()) + " (" + e.what() + ")",
-                                "driver", stepper.current_time());
+        throw numerical_failure(
+            std::string("continuous baseline: the stepper cannot make progress near t = ") +
+                num(stepper.current_time()) + " (" + e.what() + ")",
+            "driver", stepper.current_time());
       }
       if (T == stepper.current_time())
         cz_ = stepper.current_state();
@@ -953,8 +1067,9 @@ class Driver {
     };
     for (;;) {
       const double ts = sample_time(k, output_dt, t_end);
-      const double t_sc = next_scenario_ < scenario_.size() ? scenario_[next_scenario_].at
-                                                            : std::numeric_limits<double>::infinity();
+      const double t_sc = next_scenario_ < scenario_.size()
+                              ? scenario_[next_scenario_].at
+                              : std::numeric_limits<double>::infinity();
       if (ts <= t_end && ts < t_sc) {
         advance(ts);
         view.t = ts;
@@ -978,19 +1093,25 @@ class Driver {
     struct Quiet : NullObserver {
       Obs* outer;
       void on_warning(const std::string& w) { outer->on_warning(w); }
-      void on_scenario(double t, SampleView& v, const ScenarioChange& c) { outer->on_scenario(t, v, c); }
+      void on_scenario(double t, SampleView& v, const ScenarioChange& c) {
+        outer->on_scenario(t, v, c);
+      }
     } quiet;
     quiet.outer = &obs;
     // Lines mirror the integrated state so that apply_scenario's broadcasts are harmless.
-    for (Index i = 0; i < n(); ++i) agents_[static_cast<std::size_t>(i)].reset_line(T, cz_[static_cast<std::size_t>(i)]);
-    for (Index l = 0; l < m(); ++l) virt_[static_cast<std::size_t>(l)].reset(T, cz_[static_cast<std::size_t>(n() + l)]);
+    for (Index i = 0; i < n(); ++i)
+      agents_[static_cast<std::size_t>(i)].reset_line(T, cz_[static_cast<std::size_t>(i)]);
+    for (Index l = 0; l < m(); ++l)
+      virt_[static_cast<std::size_t>(l)].reset(T, cz_[static_cast<std::size_t>(n() + l)]);
     const bool phys = options_.physical;
     options_.physical = false;  // the lines carry no plant here
     apply_scenario(T, quiet);
     options_.physical = phys;
     // apply_scenario broadcast every active agent once; report them with the right values.
     for (Index a = 0; a < n() + m(); ++a)
-      if (active(a)) obs.on_broadcast(Broadcast{T, a, a >= n(), BroadcastCause::scenario, cz_[static_cast<std::size_t>(a)], 1});
+      if (active(a))
+        obs.on_broadcast(Broadcast{T, a, a >= n(), BroadcastCause::scenario,
+                                   cz_[static_cast<std::size_t>(a)], 1});
   }
 
   Problem problem_;
@@ -1027,6 +1148,11 @@ class Driver {
 
   std::vector<double> cz_;
   std::size_t continuous_rhs_ = 0;
+
+  std::unique_ptr<detail::ThreadPool> pool_;
+  std::vector<Index> traced_, phys_dirty_, work_;
+  std::vector<char> phys_dirty_flag_;
+  std::size_t pending_total_ = 0;
   std::optional<KktSolution> optimum_;
 };
 

@@ -25,19 +25,19 @@ using Index = std::ptrdiff_t;
 class Graph {
  public:
   Graph() = default;
-  explicit Graph(Index n) : n_(n), adjacency_(static_cast<std::size_t>(n)) {
-    if (n < 0) throw invalid_model("graph size " + std::to_string(n) + " must be >= 0");
-  }
+  explicit Graph(Index n) : n_(n), adjacency_(checked_size(n)) {}
   Graph(Index n, const std::vector<std::pair<Index, Index>>& edges) : Graph(n) {
-    for (const auto& [i, j] : edges) add_edge(i, j);
+    for (const auto& [i, j] : edges)
+      add_edge(i, j);
   }
 
   /// Adds the undirected edge {i, j}; a repeated edge is ignored. Self-loops are rejected.
   void add_edge(Index i, Index j) {
     check_node(i);
     check_node(j);
-    if (i == j) throw invalid_model("edge (" + std::to_string(i) + ", " + std::to_string(j) +
-                                    ") is a self-loop; edges must join two different agents");
+    if (i == j)
+      throw invalid_model("edge (" + std::to_string(i) + ", " + std::to_string(j) +
+                          ") is a self-loop; edges must join two different agents");
     auto& ai = adjacency_[static_cast<std::size_t>(i)];
     const auto it = std::lower_bound(ai.begin(), ai.end(), j);
     if (it != ai.end() && *it == j) return;
@@ -90,7 +90,8 @@ class Graph {
     if (count <= 1) return true;
     const auto dist = distances_from(first, active);
     Index reached = 0;
-    for (Index d : dist) reached += d >= 0;
+    for (Index d : dist)
+      reached += d >= 0;
     return reached == count;
   }
 
@@ -108,6 +109,10 @@ class Graph {
   }
 
  private:
+  static std::size_t checked_size(Index n) {
+    if (n < 0) throw invalid_model("graph size " + std::to_string(n) + " must be >= 0");
+    return static_cast<std::size_t>(n);
+  }
   void check_node(Index i) const {
     if (i < 0 || i >= n_)
       throw invalid_model("node " + std::to_string(i) + " is out of range [0, " +
@@ -128,7 +133,8 @@ class AugmentedGraph {
       throw invalid_model("C has " + std::to_string(C.cols()) + " columns, expected n = " +
                           std::to_string(n_) + " (one per agent of the graph)");
     adjacency_.resize(static_cast<std::size_t>(n_ + m_));
-    for (Index i = 0; i < n_; ++i) adjacency_[static_cast<std::size_t>(i)] = g.neighbours(i);
+    for (Index i = 0; i < n_; ++i)
+      adjacency_[static_cast<std::size_t>(i)] = g.neighbours(i);
     for (Index l = 0; l < m_; ++l) {
       for (typename SparseMatrixType::InnerIterator it(C, l); it; ++it) {
         if (it.value() == 0.0) continue;
@@ -173,7 +179,8 @@ std::vector<T> flood(const Graph& g, std::vector<T> values, Index rounds, Op op)
   if (static_cast<Index>(values.size()) != g.size())
     throw invalid_model("flooding got " + std::to_string(values.size()) +
                         " values, expected one per node (" + std::to_string(g.size()) + ")");
-  for (Index r = 0; r < rounds; ++r) values = flood_round(g, values, op);
+  for (Index r = 0; r < rounds; ++r)
+    values = flood_round(g, values, op);
   return values;
 }
 
@@ -188,8 +195,8 @@ inline std::pair<double, double> flood_min_max(const Graph& g, const std::vector
   for (std::size_t i = 1; i < mins.size(); ++i)
     if (mins[i] != mins[0] || maxs[i] != maxs[0])
       throw invalid_model("flooding did not reach agreement in diameter rounds");
-  if (mins.empty()) return {std::numeric_limits<double>::quiet_NaN(),
-                            std::numeric_limits<double>::quiet_NaN()};
+  if (mins.empty())
+    return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
   return {mins[0], maxs[0]};
 }
 

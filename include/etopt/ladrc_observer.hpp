@@ -84,8 +84,9 @@ class LadrcObserver {
   /// The paper's sufficient condition with |k1| (ALGORITHM.md section 5).
   ObserverCondition condition(Scalar lipschitz, Scalar rho_b, Scalar b) const {
     const Scalar k1 = std::abs(p_.k1), k2 = p_.k2;
-    const Scalar denom = -k1 * k1 - (k2 - 1) * (k2 - 1) +
-                         std::sqrt((k1 * k1 + (k2 - 1) * (k2 - 1)) * (k1 * k1 + (k2 + 1) * (k2 + 1)));
+    const Scalar denom =
+        -k1 * k1 - (k2 - 1) * (k2 - 1) +
+        std::sqrt((k1 * k1 + (k2 - 1) * (k2 - 1)) * (k1 * k1 + (k2 + 1) * (k2 + 1)));
     const Scalar L = 2 * k1 * k2 / denom;
     const Scalar lhs = (lipschitz + rho_b / std::abs(b)) * k2;
     return {static_cast<double>(lhs), static_cast<double>(L), lhs < L};

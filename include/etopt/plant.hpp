@@ -68,8 +68,12 @@ class FunctionPlant {
                 double lipschitz = std::numeric_limits<double>::quiet_NaN(),
                 double rho_b = std::numeric_limits<double>::quiet_NaN(),
                 std::optional<LinearCoefficients> linear = std::nullopt)
-      : nominal_(std::move(nominal)), rate_(std::move(rate)), gain_(gain),
-        lipschitz_(lipschitz), rho_b_(rho_b), linear_(linear) {
+      : nominal_(std::move(nominal)),
+        rate_(std::move(rate)),
+        gain_(gain),
+        lipschitz_(lipschitz),
+        rho_b_(rho_b),
+        linear_(linear) {
     if (!nominal_ || !rate_) throw invalid_model("function plant needs p(x, t) and the true rate");
     if (!std::isfinite(gain) || gain == 0.0)
       throw invalid_model("plant gain b = " + std::to_string(gain) +

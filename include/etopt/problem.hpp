@@ -48,9 +48,9 @@ inline double admissible_kappa(double M_lo, double M_hi) {
 }
 
 struct ProblemOptions {
-  double cost_scale = 1.0;        ///< s > 0, multiplies every f_i
-  double feasibility_tol = 1e-9;  ///< relative residual above which C x = d is inconsistent
-  bool check_curvature = true;    ///< sample f'' of smooth costs against their stated bounds
+  double cost_scale = 1.0;             ///< s > 0, multiplies every f_i
+  double feasibility_tol = 1e-9;       ///< relative residual above which C x = d is inconsistent
+  bool check_curvature = true;         ///< sample f'' of smooth costs against their stated bounds
   double curvature_sample_lo = -10.0;  ///< f'' of smooth costs is sampled on this interval
   double curvature_sample_hi = 10.0;   ///< (the operating region the bounds are claimed for)
 };
@@ -65,23 +65,28 @@ struct KktSolution {
 class Problem {
  public:
   Problem(std::vector<Cost> costs, SparseMatrix C, Eigen::VectorXd d, ProblemOptions options = {},
-          std::vector<std::string> agent_names = {},
-          std::vector<std::string> constraint_names = {})
-      : costs_(std::move(costs)), raw_C_(std::move(C)), raw_d_(std::move(d)), options_(options),
-        agent_names_(std::move(agent_names)), constraint_names_(std::move(constraint_names)) {
+          std::vector<std::string> agent_names = {}, std::vector<std::string> constraint_names = {})
+      : costs_(std::move(costs)),
+        raw_C_(std::move(C)),
+        raw_d_(std::move(d)),
+        options_(options),
+        agent_names_(std::move(agent_names)),
+        constraint_names_(std::move(constraint_names)) {
     const Index n = static_cast<Index>(costs_.size());
     if (raw_C_.cols() != n)
-      throw invalid_model("C has " + std::to_string(raw_C_.cols()) + " columns, expected n = " +
-                          std::to_string(n) + " (one per cost)");
+      throw invalid_model("C has " + std::to_string(raw_C_.cols()) +
+                          " columns, expected n = " + std::to_string(n) + " (one per cost)");
     if (raw_d_.size() != raw_C_.rows())
       throw invalid_model("d has size " + std::to_string(raw_d_.size()) + ", expected m = " +
                           std::to_string(raw_C_.rows()) + " (one per row of C)");
     if (!(std::isfinite(options_.cost_scale) && options_.cost_scale > 0.0))
       throw invalid_model("cost_scale = " + num(options_.cost_scale) + " must be finite and > 0");
     if (agent_names_.empty())
-      for (Index i = 0; i < n; ++i) agent_names_.push_back("agent" + std::to_string(i));
+      for (Index i = 0; i < n; ++i)
+        agent_names_.push_back("agent" + std::to_string(i));
     if (constraint_names_.empty())
-      for (Index l = 0; l < m(); ++l) constraint_names_.push_back("row" + std::to_string(l));
+      for (Index l = 0; l < m(); ++l)
+        constraint_names_.push_back("row" + std::to_string(l));
     if (static_cast<Index>(agent_names_.size()) != n ||
         static_cast<Index>(constraint_names_.size()) != m())
       throw invalid_model("names: expected " + std::to_string(n) + " agent names and " +
@@ -108,7 +113,8 @@ class Problem {
     rho_ = spectral_radius_CtC(raw_C_);
     scale_ = rho_ > 0.0 ? std::sqrt(rho_) : 1.0;
     if (options_.check_curvature)
-      for (Index i = 0; i < n; ++i) check_curvature(i);
+      for (Index i = 0; i < n; ++i)
+        check_curvature(i);
     refresh();
   }
 
@@ -161,8 +167,8 @@ class Problem {
   /// must be adjacent. Returns the first violation as (row, agent j, agent k), if any.
   std::optional<std::tuple<Index, Index, Index>> first_missing_edge(const Graph& g) const {
     if (g.size() != n())
-      throw invalid_model("graph has " + std::to_string(g.size()) + " nodes, expected n = " +
-                          std::to_string(n()));
+      throw invalid_model("graph has " + std::to_string(g.size()) +
+                          " nodes, expected n = " + std::to_string(n()));
     std::vector<Index> mark(static_cast<std::size_t>(n()), -1);
     std::vector<Index> members;
     for (Index l = 0; l < m(); ++l) {
@@ -173,10 +179,12 @@ class Problem {
       }
       for (Index j : members) {
         Index inside = 0;
-        for (Index k : g.neighbours(j)) inside += mark[static_cast<std::size_t>(k)] == l;
+        for (Index k : g.neighbours(j))
+          inside += mark[static_cast<std::size_t>(k)] == l;
         if (inside == static_cast<Index>(members.size()) - 1) continue;
         for (Index k : members)
-          if (k != j && !g.has_edge(j, k)) return std::make_tuple(l, std::min(j, k), std::max(j, k));
+          if (k != j && !g.has_edge(j, k))
+            return std::make_tuple(l, std::min(j, k), std::max(j, k));
       }
     }
     return std::nullopt;
@@ -192,10 +200,12 @@ class Problem {
     const Index r = static_cast<Index>(rows.size());
     SparseMatrix Cr = reduced_rows(rows);
     Eigen::VectorXd dr(r);
-    for (Index k = 0; k < r; ++k) dr[k] = d_[rows[static_cast<std::size_t>(k)]];
+    for (Index k = 0; k < r; ++k)
+      dr[k] = d_[rows[static_cast<std::size_t>(k)]];
 
     bool all_quadratic = true;
-    for (Index i = 0; i < nn; ++i) all_quadratic = all_quadratic && (!agent_active(i) || cost(i).is_quadratic());
+    for (Index i = 0; i < nn; ++i)
+      all_quadratic = all_quadratic && (!agent_active(i) || cost(i).is_quadratic());
 
     // Start: a feasible point (least-norm solution of C_r x = d_r over the active agents).
     Eigen::VectorXd x = Eigen::VectorXd::Zero(nn);
@@ -209,22 +219,29 @@ class Problem {
       return Eigen::VectorXd(ldlt.solve(rhs));
     };
     Eigen::VectorXd hinv(nn);
-    for (Index i = 0; i < nn; ++i) hinv[i] = agent_active(i) ? 1.0 : 0.0;
+    for (Index i = 0; i < nn; ++i)
+      hinv[i] = agent_active(i) ? 1.0 : 0.0;
 
     if (all_quadratic) {
       Eigen::VectorXd q(nn);
       for (Index i = 0; i < nn; ++i) {
-        if (!agent_active(i)) { hinv[i] = 0.0; q[i] = 0.0; continue; }
+        if (!agent_active(i)) {
+          hinv[i] = 0.0;
+          q[i] = 0.0;
+          continue;
+        }
         const auto& qc = cost(i).as_quadratic();
         hinv[i] = 1.0 / (2.0 * qc.a() * cost_scale());
         q[i] = qc.b() * cost_scale();
       }
       Eigen::VectorXd lambda = Eigen::VectorXd::Zero(r);
       if (r > 0) lambda = schur_solve(hinv, -(dr + Cr * hinv.cwiseProduct(q)));
-      Eigen::VectorXd ctl = r > 0 ? Eigen::VectorXd(Cr.transpose() * lambda) : Eigen::VectorXd::Zero(nn);
+      Eigen::VectorXd ctl =
+          r > 0 ? Eigen::VectorXd(Cr.transpose() * lambda) : Eigen::VectorXd::Zero(nn);
       for (Index i = 0; i < nn; ++i)
         if (agent_active(i)) sol.x[i] = -hinv[i] * (q[i] + ctl[i]);
-      for (Index k = 0; k < r; ++k) sol.mu[rows[static_cast<std::size_t>(k)]] = lambda[k];
+      for (Index k = 0; k < r; ++k)
+        sol.mu[rows[static_cast<std::size_t>(k)]] = lambda[k];
       return sol;
     }
 
@@ -238,29 +255,36 @@ class Problem {
     Eigen::VectorXd lambda = Eigen::VectorXd::Zero(r);
     for (int iter = 1; iter <= 200; ++iter) {
       for (Index i = 0; i < nn; ++i) {
-        if (!agent_active(i)) { hinv[i] = 0.0; grad_v[i] = 0.0; continue; }
+        if (!agent_active(i)) {
+          hinv[i] = 0.0;
+          grad_v[i] = 0.0;
+          continue;
+        }
         h[i] = curvature(i, x[i]);
         if (!(h[i] > 0.0) || !std::isfinite(h[i]))
           throw numerical_failure("KKT Newton: f'' of " + agent_name(i) + " at z = " + num(x[i]) +
-                                  " is " + num(h[i]) + ", expected > 0 (strict convexity)",
+                                      " is " + num(h[i]) + ", expected > 0 (strict convexity)",
                                   agent_name(i), 0.0);
         hinv[i] = 1.0 / h[i];
         grad_v[i] = grad(i, x[i]);
       }
       if (r > 0) lambda = schur_solve(hinv, -(Cr * hinv.cwiseProduct(grad_v)));
-      Eigen::VectorXd ctl = r > 0 ? Eigen::VectorXd(Cr.transpose() * lambda) : Eigen::VectorXd::Zero(nn);
+      Eigen::VectorXd ctl =
+          r > 0 ? Eigen::VectorXd(Cr.transpose() * lambda) : Eigen::VectorXd::Zero(nn);
       Eigen::VectorXd dx = -hinv.cwiseProduct(grad_v + ctl);
       const double decrement = -grad_v.dot(dx);
       double step = 1.0;
       const double f0 = objective(x);
-      while (step > 1e-12 && objective(x + step * dx) > f0 - 0.25 * step * decrement) step *= 0.5;
+      while (step > 1e-12 && objective(x + step * dx) > f0 - 0.25 * step * decrement)
+        step *= 0.5;
       x += step * dx;
       sol.iterations = iter;
       if (dx.lpNorm<Eigen::Infinity>() * step <= 1e-14 * (1.0 + x.lpNorm<Eigen::Infinity>()) ||
           decrement <= 1e-28 * (1.0 + std::abs(f0))) {
         for (Index i = 0; i < nn; ++i)
           if (agent_active(i)) sol.x[i] = x[i];
-        for (Index k = 0; k < r; ++k) sol.mu[rows[static_cast<std::size_t>(k)]] = lambda[k];
+        for (Index k = 0; k < r; ++k)
+          sol.mu[rows[static_cast<std::size_t>(k)]] = lambda[k];
         return sol;
       }
     }
@@ -333,7 +357,8 @@ class Problem {
       return es.eigenvalues().maxCoeff();
     }
     Eigen::VectorXd v(C.cols());
-    for (Index i = 0; i < v.size(); ++i) v[i] = 1.0 + 1e-3 * static_cast<double>(i % 7);
+    for (Index i = 0; i < v.size(); ++i)
+      v[i] = 1.0 + 1e-3 * static_cast<double>(i % 7);
     v.normalize();
     double lambda = 0.0;
     for (int it = 0; it < 20000; ++it) {
@@ -366,7 +391,7 @@ class Problem {
     for (int k = 0; k <= 400; ++k) {
       const double z = lo + (hi - lo) * static_cast<double>(k) / 400.0;
       const double h = c.curvature(z);
-      const double slack = 1e-6 * std::max(1.0, std::abs(b.hi)) ;
+      const double slack = 1e-6 * std::max(1.0, std::abs(b.hi));
       if (!std::isfinite(h) || h < b.lo - slack || h > b.hi + slack)
         throw invalid_model(agent_name(i) + ": f''(" + num(z) + ") = " + num(h) +
                             " contradicts the stated curvature bounds [" + num(b.lo) + ", " +
@@ -418,7 +443,8 @@ class Problem {
         throw numerical_failure("rank detection: sparse QR of C^T failed", "problem", 0.0);
       rank_ = qr.rank();
       const auto& perm = qr.colsPermutation().indices();
-      for (Index k = 0; k < rank_; ++k) independent_.push_back(active[static_cast<std::size_t>(perm[k])]);
+      for (Index k = 0; k < rank_; ++k)
+        independent_.push_back(active[static_cast<std::size_t>(perm[k])]);
       std::sort(independent_.begin(), independent_.end());
     }
     warnings_.erase(std::remove_if(warnings_.begin(), warnings_.end(),
@@ -445,7 +471,8 @@ class Problem {
     if (independent_.empty()) return;
     SparseMatrix Cr = reduced_rows(independent_);
     Eigen::VectorXd dr(static_cast<Index>(independent_.size()));
-    for (std::size_t k = 0; k < independent_.size(); ++k) dr[static_cast<Index>(k)] = d_[independent_[k]];
+    for (std::size_t k = 0; k < independent_.size(); ++k)
+      dr[static_cast<Index>(k)] = d_[independent_[k]];
     SparseMatrix S = Cr * SparseMatrix(Cr.transpose());
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
     ldlt.compute(Eigen::SparseMatrix<double>(S));
@@ -456,7 +483,8 @@ class Problem {
     for (Index l = 0; l < m(); ++l) {
       if (!constraint_active(l)) continue;
       double rowscale = std::abs(d_[l]);
-      for (SparseMatrix::InnerIterator it(C_, l); it; ++it) rowscale += std::abs(it.value() * x[it.col()]);
+      for (SparseMatrix::InnerIterator it(C_, l); it; ++it)
+        rowscale += std::abs(it.value() * x[it.col()]);
       if (std::abs(res[l]) > options_.feasibility_tol * std::max(1.0, rowscale)) {
         std::ostringstream os;
         os.precision(17);

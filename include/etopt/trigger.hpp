@@ -39,24 +39,36 @@ enum class BroadcastCause { init, threshold, sync, periodic, central, scenario }
 
 inline const char* to_string(BroadcastCause c) noexcept {
   switch (c) {
-    case BroadcastCause::init: return "init";
-    case BroadcastCause::threshold: return "threshold";
-    case BroadcastCause::sync: return "sync";
-    case BroadcastCause::periodic: return "periodic";
-    case BroadcastCause::central: return "central";
-    case BroadcastCause::scenario: return "scenario";
+    case BroadcastCause::init:
+      return "init";
+    case BroadcastCause::threshold:
+      return "threshold";
+    case BroadcastCause::sync:
+      return "sync";
+    case BroadcastCause::periodic:
+      return "periodic";
+    case BroadcastCause::central:
+      return "central";
+    case BroadcastCause::scenario:
+      return "scenario";
   }
   return "?";
 }
 
 inline const char* to_string(TriggerRule r) noexcept {
   switch (r) {
-    case TriggerRule::decentralized: return "decentralized";
-    case TriggerRule::centralized: return "centralized";
-    case TriggerRule::continuous: return "continuous";
-    case TriggerRule::periodic: return "periodic";
-    case TriggerRule::absolute: return "absolute";
-    case TriggerRule::mixed: return "mixed";
+    case TriggerRule::decentralized:
+      return "decentralized";
+    case TriggerRule::centralized:
+      return "centralized";
+    case TriggerRule::continuous:
+      return "continuous";
+    case TriggerRule::periodic:
+      return "periodic";
+    case TriggerRule::absolute:
+      return "absolute";
+    case TriggerRule::mixed:
+      return "mixed";
   }
   return "?";
 }
@@ -96,32 +108,39 @@ class Trigger {
     auto fail = [](const std::string& s) { throw invalid_model(s); };
     const bool family = uses_threshold_family();
     if (family) {
-      if (static_cast<Index>(p_.gamma.size()) != agents || static_cast<Index>(p_.r_min.size()) != agents)
+      if (static_cast<Index>(p_.gamma.size()) != agents ||
+          static_cast<Index>(p_.r_min.size()) != agents)
         fail("trigger: gamma and r_min need one value per agent and constraint (" +
              std::to_string(agents) + "), got " + std::to_string(p_.gamma.size()) + " and " +
              std::to_string(p_.r_min.size()));
       for (Index a = 0; a < agents; ++a) {
-        const Scalar g = p_.gamma[static_cast<std::size_t>(a)], r = p_.r_min[static_cast<std::size_t>(a)];
+        const Scalar g = p_.gamma[static_cast<std::size_t>(a)],
+                     r = p_.r_min[static_cast<std::size_t>(a)];
         if (!(std::isfinite(g) && g > 0))
           fail("trigger: gamma of " + name(a) + " = " + str(g) + " must be finite and > 0");
         if (!(std::isfinite(r) && r > 0 && r < g))
-          fail("trigger: r_min of " + name(a) + " = " + str(r) + " must satisfy 0 < r_min < gamma = " + str(g));
+          fail("trigger: r_min of " + name(a) + " = " + str(r) +
+               " must satisfy 0 < r_min < gamma = " + str(g));
       }
-      if (p_.rule != TriggerRule::decentralized && !(std::isfinite(p_.threshold) && p_.threshold >= 0))
+      if (p_.rule != TriggerRule::decentralized &&
+          !(std::isfinite(p_.threshold) && p_.threshold >= 0))
         fail("trigger: threshold = " + str(p_.threshold) + " must be finite and >= 0");
       if (p_.rule == TriggerRule::absolute && !(p_.threshold > 0))
         fail("trigger: the absolute rule needs threshold > 0, got " + str(p_.threshold));
     }
-    if (p_.rule == TriggerRule::centralized && !(std::isfinite(p_.kappa) && p_.kappa > 0 && p_.kappa < Scalar(0.5)))
+    if (p_.rule == TriggerRule::centralized &&
+        !(std::isfinite(p_.kappa) && p_.kappa > 0 && p_.kappa < Scalar(0.5)))
       fail("trigger: kappa = " + str(p_.kappa) + " must satisfy 0 < kappa < 1/2");
     if (p_.rule == TriggerRule::periodic && !(std::isfinite(p_.period) && p_.period > 0))
       fail("trigger: period = " + str(p_.period) + " must be finite and > 0");
     beta_.resize(p_.gamma.size());
     for (std::size_t a = 0; a < p_.gamma.size(); ++a)
-      beta_[a] = p_.rule == TriggerRule::absolute
-                     ? Scalar(0)
-                     : (p_.form == TriggerForm::paper_literal ? std::sqrt(p_.gamma[a]) : p_.gamma[a]);
-    c_ = (p_.rule == TriggerRule::absolute || p_.rule == TriggerRule::mixed) ? p_.threshold : Scalar(0);
+      beta_[a] =
+          p_.rule == TriggerRule::absolute
+              ? Scalar(0)
+              : (p_.form == TriggerForm::paper_literal ? std::sqrt(p_.gamma[a]) : p_.gamma[a]);
+    c_ = (p_.rule == TriggerRule::absolute || p_.rule == TriggerRule::mixed) ? p_.threshold
+                                                                             : Scalar(0);
   }
 
   const Params& params() const noexcept { return p_; }
@@ -135,7 +154,9 @@ class Trigger {
   Scalar r_min(Index a) const { return p_.r_min[static_cast<std::size_t>(a)]; }
 
   /// Threshold c + beta_a |s| of rule (ii).
-  Scalar threshold(Index a, Scalar s) const { return c_ + beta_[static_cast<std::size_t>(a)] * std::abs(s); }
+  Scalar threshold(Index a, Scalar s) const {
+    return c_ + beta_[static_cast<std::size_t>(a)] * std::abs(s);
+  }
   /// Rule (ii) with the tie rule: |e| >= threshold and e != 0.
   bool fires(Index a, Scalar e, Scalar s) const { return e != 0 && std::abs(e) >= threshold(a, s); }
   /// Rule (i): event_tol < r <= r_min_a + event_tol.

@@ -27,8 +27,10 @@ inline Eigen::Matrix3d expm3(const Eigen::Matrix3d& X) {
   if (norm > 0.25) s = static_cast<int>(std::ceil(std::log2(norm / 0.25)));
   const Eigen::Matrix3d Y = X * std::ldexp(1.0, -s);
   Eigen::Matrix3d E = Eigen::Matrix3d::Identity();
-  for (int k = 10; k >= 1; --k) E = Eigen::Matrix3d::Identity() + (Y * E) / static_cast<double>(k);
-  for (int i = 0; i < s; ++i) E = E * E;
+  for (int k = 10; k >= 1; --k)
+    E = Eigen::Matrix3d::Identity() + (Y * E) / static_cast<double>(k);
+  for (int i = 0; i < s; ++i)
+    E = E * E;
   return E;
 }
 
@@ -59,8 +61,7 @@ class LinearPropagator {
 
   /// z(t0 + tau) from z(t0) = z0 (unbalanced coordinates) with y(t0) = y0, y(t0 + tau) = y1
   /// and slope g.
-  Eigen::Vector3d propagate(const Eigen::Vector3d& z0, double tau, double y0, double y1,
-                            double g) {
+  Eigen::Vector3d propagate(const Eigen::Vector3d& z0, double tau, double y0, double y1, double g) {
     if (tau != last_tau_) {
       E_ = expm3(A_ * tau);
       last_tau_ = tau;
