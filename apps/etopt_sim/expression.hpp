@@ -1,0 +1,51 @@
+// expression.hpp - plant and cost expressions, compiled once with muparser.
+//
+// Syntax: the usual infix operators (+ - * / ^), parentheses, the functions sin cos tan asin
+// acos atan sinh cosh tanh exp log ln log10 sqrt abs sign min max, the constants _pi and _e,
+// the variables the context allows (x and t for plant dynamics, t for a disturbance, z for a
+// cost) and the agent's params (constants). An unknown name, a syntax error or a non-finite
+// value is an InputError that names the agent, the key and the text.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tree.hpp"
+
+namespace etopt_sim {
+
+/// Named constants usable in an agent's expressions, in file order.
+using Params = std::vector<std::pair<std::string, double>>;
+
+class Expression {
+ public:
+  /// The variables an expression may use (a bit set).
+  enum Variables : unsigned { none = 0, x = 1, t = 2, z = 4 };
+
+  Expression() = default;
+  /// Compiles text. `what` names it in messages, e.g. "agent x11: plant.p".
+  static Expression compile(const std::string& text, unsigned variables, const Params& params,
+                            const Loc& loc, const std::string& what);
+
+  /// The value at (x, t, z); unused variables are ignored. Throws InputError if not finite.
+  double operator()(double x_value, double t_value, double z_value = 0.0) const;
+  /// The value of an expression with no variables.
+  double constant() const { return (*this)(0.0, 0.0, 0.0); }
+
+  bool valid() const noexcept { return impl_ != nullptr; }
+  const std::string& text() const;
+  /// True iff the text uses the variable.
+  bool uses(Variables v) const;
+  const Loc& loc() const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+};
+
+/// Names that cannot be params: the variables and muparser's functions and constants.
+bool is_reserved_name(const std::string& name);
+
+}  // namespace etopt_sim

@@ -1,0 +1,66 @@
+// output.hpp - the output folder: streamed CSV files and summary.json.
+//
+// Each CSV is written to NAME.part while the run goes and renamed to NAME only when the run
+// completed; summary.json is replaced atomically (written to summary.json.part, renamed). At
+// the start of a run the folder's previous outputs are removed and summary.json says
+// "status": "running", so a run that is killed never leaves files that look complete.
+// Numbers are written in the shortest form that reads back to the same double.
+#pragma once
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tree.hpp"
+
+namespace etopt_sim {
+
+/// Shortest round-trip text of v; "nan", "inf", "-inf" for the non-finite values.
+std::string format_number(double v);
+
+/// A CSV file streamed to PATH.part; commit() renames it to PATH.
+class CsvFile {
+ public:
+  CsvFile() = default;
+  CsvFile(const std::string& path, std::string_view header);
+  CsvFile(const CsvFile&) = delete;
+  CsvFile& operator=(const CsvFile&) = delete;
+  CsvFile(CsvFile&& other) noexcept;
+  CsvFile& operator=(CsvFile&& other) noexcept;
+  ~CsvFile();
+
+  CsvFile& field(double v);
+  CsvFile& field(std::string_view s);
+  void end_row();
+  /// Flushes, closes and renames PATH.part to PATH.
+  void commit();
+  /// Flushes and closes, leaving PATH.part (a failed run).
+  void abandon();
+  const std::string& path() const { return path_; }
+
+ private:
+  void flush();
+  void sep() {
+    if (!first_) buffer_ += ',';
+    first_ = false;
+  }
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::string buffer_;
+  bool first_ = true;
+};
+
+/// Creates dir if missing and removes the outputs of an earlier run (final and .part names).
+void prepare_output_dir(const std::string& dir);
+/// The output file names, in the order they are written.
+const std::vector<std::string>& output_files();
+
+/// Writes j to path atomically (path.part, then rename).
+void write_json_file(const std::string& path, const nlohmann::ordered_json& j);
+
+/// The config tree as JSON: numbers, booleans and null where the YAML says so, else strings.
+nlohmann::ordered_json tree_to_json(const Node& n);
+
+}  // namespace etopt_sim

@@ -1,0 +1,346 @@
+// tree.cpp - YAML files into located trees; --set overrides; key-by-key merging.
+#include "tree.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace etopt_sim {
+
+namespace fs = std::filesystem;
+
+std::string Loc::text() const {
+  if (!source) return "<input>";
+  if (line <= 0) return *source;
+  return *source + ":" + std::to_string(line) + ":" + std::to_string(column);
+}
+
+InputError::InputError(const Loc& where, const std::string& message)
+    : std::runtime_error(where.text() + ": " + message) {}
+
+const Entry* Node::find_entry(const std::string& key) const {
+  for (const auto& e : map)
+    if (e.key == key) return &e;
+  return nullptr;
+}
+const Node* Node::find(const std::string& key) const {
+  const Entry* e = find_entry(key);
+  return e ? &e->value : nullptr;
+}
+Node* Node::find(const std::string& key) {
+  for (auto& e : map)
+    if (e.key == key) return &e.value;
+  return nullptr;
+}
+
+std::string Node::brief() const {
+  switch (kind) {
+    case Kind::null:
+      return "null";
+    case Kind::map:
+      return "{...}";
+    case Kind::seq:
+      return "[...]";
+    case Kind::scalar: {
+      std::string s = scalar.size() > 60 ? scalar.substr(0, 57) + "..." : scalar;
+      return quoted ? "\"" + s + "\"" : s;
+    }
+  }
+  return "?";
+}
+
+std::string Node::describe() const {
+  switch (kind) {
+    case Kind::null:
+      return "nothing (null)";
+    case Kind::map:
+      return "a mapping";
+    case Kind::seq:
+      return "a list";
+    case Kind::scalar:
+      return quoted ? "the string " + brief() : "'" + brief() + "'";
+  }
+  return "?";
+}
+
+namespace {
+
+Loc make_loc(const std::shared_ptr<const std::string>& file, const YAML::Mark& m) {
+  Loc l;
+  l.source = file;
+  l.line = m.line + 1;
+  l.column = m.column + 1;
+  return l;
+}
+
+Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file,
+             const std::string& dir) {
+  Node n;
+  n.loc = make_loc(file, y.Mark());
+  n.dir = dir;
+  switch (y.Type()) {
+    case YAML::NodeType::Undefined:
+    case YAML::NodeType::Null:
+      n.kind = Node::Kind::null;
+      break;
+    case YAML::NodeType::Scalar:
+      n.kind = Node::Kind::scalar;
+      n.scalar = y.Scalar();
+      n.quoted = y.Tag() == "!" || y.Tag() == "tag:yaml.org,2002:str";
+      break;
+    case YAML::NodeType::Sequence:
+      n.kind = Node::Kind::seq;
+      for (const auto& item : y)
+        n.seq.push_back(convert(item, file, dir));
+      break;
+    case YAML::NodeType::Map:
+      n.kind = Node::Kind::map;
+      for (auto it = y.begin(); it != y.end(); ++it) {
+        Entry e;
+        e.key_loc = make_loc(file, it->first.Mark());
+        if (!it->first.IsScalar())
+          throw InputError(e.key_loc, "a mapping key must be a plain name, got a " +
+                                          std::string(it->first.IsMap() ? "mapping" : "list"));
+        e.key = it->first.Scalar();
+        if (const Entry* first = n.find_entry(e.key))
+          throw InputError(e.key_loc, "duplicate key '" + e.key + "' (first given at " +
+                                          first->key_loc.text() + "); expected each key once");
+        e.value = convert(it->second, file, dir);
+        // yaml-cpp marks an empty value where the next token starts; its key is more helpful.
+        if (e.value.is_null()) e.value.loc = e.key_loc;
+        n.map.push_back(std::move(e));
+      }
+      break;
+  }
+  return n;
+}
+
+std::string directory_of(const std::string& path) {
+  fs::path p(path);
+  fs::path parent = p.parent_path();
+  return parent.empty() ? std::string(".") : parent.string();
+}
+
+}  // namespace
+
+Node load_yaml_file(const std::string& path, const Loc* referenced_from) {
+  auto file = std::make_shared<const std::string>(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in || fs::is_directory(path)) {
+    const std::string why = fs::is_directory(path) ? "it is a directory" : std::strerror(errno);
+    const std::string msg = "cannot open file '" + path + "': " + why + "; expected a YAML file";
+    if (referenced_from) throw InputError(*referenced_from, msg);
+    throw InputError(msg);
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  YAML::Node root;
+  try {
+    root = YAML::Load(text.str());
+  } catch (const YAML::ParserException& e) {
+    throw InputError(make_loc(file, e.mark), "YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw InputError(make_loc(file, e.mark), "cannot read YAML: " + e.msg);
+  }
+  Node n = convert(root, file, directory_of(path));
+  if (n.is_null()) {
+    n.loc.line = 1;
+    n.loc.column = 1;
+  }
+  return n;
+}
+
+Node parse_yaml_text(const std::string& text, const Loc& loc, const std::string& dir) {
+  auto src = std::make_shared<const std::string>(text);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(loc, "value is not valid YAML: " + e.msg);
+  }
+  Node n = convert(root, src, dir);
+  // Every node of an override reports the option, not a position inside its text.
+  struct Relocate {
+    const Loc& l;
+    void operator()(Node& x) const {
+      x.loc = l;
+      for (auto& e : x.map) {
+        e.key_loc = l;
+        (*this)(e.value);
+      }
+      for (auto& s : x.seq)
+        (*this)(s);
+    }
+  };
+  Relocate{loc}(n);
+  return n;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j)
+    prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {
+  std::size_t best = std::string::npos;
+  const std::string* pick = nullptr;
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(word, c);
+    if (d < best) best = d, pick = &c;
+  }
+  if (!pick) return "";
+  const std::size_t limit = std::max<std::size_t>(2, std::max(word.size(), pick->size()) / 3);
+  if (best == 0 || best > limit) return "";
+  return " (did you mean '" + *pick + "'?)";
+}
+
+std::string join(const std::vector<std::string>& words, const std::string& sep) {
+  std::string s;
+  for (std::size_t i = 0; i < words.size(); ++i)
+    s += (i ? sep : "") + words[i];
+  return s;
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> parts;
+  std::string cur;
+  for (char c : s) {
+    if (c == sep) {
+      parts.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  parts.push_back(cur);
+  return parts;
+}
+
+Override parse_override(const std::string& text) {
+  Override o;
+  o.loc.source = std::make_shared<const std::string>("--set " + text);
+  const auto eq = text.find('=');
+  if (eq == std::string::npos)
+    throw InputError(o.loc, "expected key.path=value (for example simulation.t_end=20)");
+  o.path = text.substr(0, eq);
+  o.value = text.substr(eq + 1);
+  if (o.path.empty()) throw InputError(o.loc, "the key path before '=' is empty");
+  for (const auto& seg : split(o.path, '.'))
+    if (seg.empty()) throw InputError(o.loc, "key path '" + o.path + "' has an empty segment");
+  return o;
+}
+
+namespace {
+
+std::string joined(const std::vector<std::string>& s, std::size_t from, std::size_t to) {
+  std::string r;
+  for (std::size_t k = from; k < to; ++k)
+    r += (k > from ? "." : "") + s[k];
+  return r;
+}
+
+bool all_digits(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+}  // namespace
+
+void apply_override(Node& root, const std::vector<std::string>& segments, const Override& o,
+                    const std::string& cwd) {
+  Node* cur = &root;
+  std::size_t i = 0;
+  std::string walked;
+  while (i < segments.size()) {
+    if (cur->is_null()) {
+      cur->kind = Node::Kind::map;
+      cur->loc = o.loc;
+    }
+    Node* next = nullptr;
+    std::size_t used = 0;
+    if (cur->is_map()) {
+      for (std::size_t j = segments.size(); j > i && !next; --j)
+        if (Node* v = cur->find(joined(segments, i, j))) next = v, used = j - i;
+      if (!next) {
+        Entry e;
+        e.key = segments[i];
+        e.key_loc = o.loc;
+        e.value.loc = o.loc;
+        e.value.dir = cwd;
+        cur->map.push_back(std::move(e));
+        next = &cur->map.back().value;
+        used = 1;
+      }
+    } else if (cur->is_seq()) {
+      if (all_digits(segments[i])) {
+        const std::size_t k = std::stoul(segments[i]);
+        if (k >= cur->seq.size())
+          throw InputError(o.loc, "cannot set '" + o.path +
+                                      "': " + (walked.empty() ? "the list" : "'" + walked + "'") +
+                                      " has " + std::to_string(cur->seq.size()) +
+                                      " elements, index " + segments[i] + " is out of range");
+        next = &cur->seq[k];
+        used = 1;
+      } else {
+        for (std::size_t j = segments.size(); j > i && !next; --j) {
+          const std::string name = joined(segments, i, j);
+          for (auto& item : cur->seq) {
+            if (!item.is_map()) continue;
+            const Node* id = item.find("id");
+            if (!id) id = item.find("name");
+            if (id && id->is_scalar() && id->scalar == name) {
+              next = &item, used = j - i;
+              break;
+            }
+          }
+        }
+        if (!next)
+          throw InputError(o.loc, "cannot set '" + o.path + "': '" + walked +
+                                      "' is a list with no element whose id or name is '" +
+                                      segments[i] + "' (use an id, a name or an index from 0)");
+      }
+    } else {
+      throw InputError(o.loc, "cannot set '" + o.path + "': '" + walked + "' is the value " +
+                                  cur->brief() + ", not a mapping");
+    }
+    walked += (walked.empty() ? "" : ".") + joined(segments, i, i + used);
+    i += used;
+    cur = next;
+  }
+  Node value = parse_yaml_text(o.value, o.loc, cwd);
+  *cur = std::move(value);
+}
+
+Node merge(const Node& base, const Node& over) {
+  if (!base.is_map() || !over.is_map()) return over;
+  Node r = over;
+  r.map.clear();
+  for (const auto& e : base.map) {
+    if (const Entry* o = over.find_entry(e.key)) {
+      Entry m = *o;
+      m.value = merge(e.value, o->value);
+      r.map.push_back(std::move(m));
+    } else {
+      r.map.push_back(e);
+    }
+  }
+  for (const auto& e : over.map)
+    if (!base.find_entry(e.key)) r.map.push_back(e);
+  return r;
+}
+
+}  // namespace etopt_sim
