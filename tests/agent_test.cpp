@@ -1,0 +1,241 @@
+// Tests of etopt/agent.hpp (and the plant models of etopt/plant.hpp it drives): the
+// optimisation-layer line, and the physical layer's dense-output stepping against independent
+// solutions of the same closed loop - the matrix exponential of the linear closed loop
+// (LinearPlant, including kinks of g), and a fixed-step RK4 of the nonlinear closed loop
+// (FunctionPlant p(x) = -x - 0.5 sin x). Non-finite states are reported with agent and time.
+#include "etopt/agent.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <unsupported/Eigen/MatrixFunctions>
+#include <vector>
+
+#include "etopt/plant.hpp"
+
+namespace {
+
+using etopt::Agent;
+using etopt::FunctionPlant;
+using etopt::IntegratorSettings;
+using etopt::LadrcObserver;
+using etopt::LinearPlant;
+using Obs = LadrcObserver<double>;
+
+Obs observer(double eps, double k1 = 2.0, double k2 = 1.0, double alpha = -5.0) {
+  Obs::Params p;
+  p.eps = eps, p.k1 = k1, p.k2 = k2, p.alpha = alpha;
+  return Obs(p);
+}
+
+IntegratorSettings tight() {
+  IntegratorSettings s;
+  s.rel_tol = 1e-11;
+  s.abs_tol = 1e-13;
+  return s;
+}
+
+/// The closed loop of [dynamic] + [e_definition] + [controller] for p(x) = a x, written out by
+/// hand on z = [x, e^, ebar^, y, 1] (the last entry carries the constant g):
+///   u = ((alpha - a) e^ - ebar^) / b
+///   x'    = (a + da) x + (b + db) u
+///   e^'   = alpha e^ + (k1/eps)(x - y - e^)      (ebar^ + a e^ + b u cancel to alpha e^)
+///   ebar^' = (k2/eps^2)(x - y - e^)
+///   y'    = g
+Eigen::Matrix<double, 5, 5> closed_loop(double a, double b, double da, double db, double eps,
+                                        double k1, double k2, double alpha, double g) {
+  Eigen::Matrix<double, 5, 5> M = Eigen::Matrix<double, 5, 5>::Zero();
+  const double bt = b + db;
+  M(0, 0) = a + da;
+  M(0, 1) = bt * (alpha - a) / b;
+  M(0, 2) = -bt / b;
+  M(1, 0) = k1 / eps;
+  M(1, 1) = alpha - k1 / eps;
+  M(1, 3) = -k1 / eps;
+  M(2, 0) = k2 / (eps * eps);
+  M(2, 1) = -k2 / (eps * eps);
+  M(2, 3) = -k2 / (eps * eps);
+  M(3, 4) = g;
+  return M;
+}
+
+TEST(Agent, StartsAsAlgorithmOneSaysAndKeepsTheBroadcastLine) {
+  Agent<LinearPlant> a("x11", LinearPlant(-2.0, 2.0), observer(0.01), 0.4);
+  EXPECT_EQ(a.name(), "x11");
+  EXPECT_EQ(a.y(0.0), 0.4);
+  EXPECT_EQ(a.tilde(), 0.4);
+  EXPECT_EQ(a.state()[0], 0.4);  // x(0)
+  EXPECT_EQ(a.state()[1], 0.0);  // e^(0)
+  EXPECT_EQ(a.state()[2], 0.0);  // ebar^(0)
+  EXPECT_EQ(a.state()[3], 0.4);  // y(0) = x(0)
+  EXPECT_FALSE(a.physical());
+  a.set_rate(0.0, -1.5);
+  EXPECT_DOUBLE_EQ(a.y(0.2), 0.1);
+  EXPECT_DOUBLE_EQ(a.error(0.2), -0.3);
+  EXPECT_DOUBLE_EQ(a.broadcast(0.2), 0.1);
+  EXPECT_EQ(a.error(0.2), 0.0);
+  EXPECT_EQ(a.last_broadcast(), 0.2);
+  EXPECT_EQ(a.broadcasts(), 1u);
+  EXPECT_EQ(a.rate(), -1.5);
+  // Without the physical layer the "plant" is the line itself.
+  const auto& s = a.advance_to(1.0);
+  EXPECT_DOUBLE_EQ(s[0], a.y(1.0));
+  EXPECT_DOUBLE_EQ(s[3], a.y(1.0));
+  a.reset_line(1.0, 3.0);
+  EXPECT_EQ(a.y(2.0), 3.0);
+  EXPECT_THROW(Agent<LinearPlant>("bad", LinearPlant(-1, 1), observer(0.01), NAN),
+               etopt::invalid_model);
+}
+
+class AgentLinear : public ::testing::TestWithParam<bool> {};
+
+TEST_P(AgentLinear, ClosedLoopMatchesTheMatrixExponentialAcrossKinks) {
+  // GetParam(): exact_linear (closed-form propagation) or the general odeint path.
+  const double a = -3.0, b = 3.0, da = 0.9, db = -0.4, eps = 0.02, k1 = 2, k2 = 1, alpha = -5;
+  Agent<LinearPlant> agent("x12", LinearPlant(a, b, da, db), observer(eps, k1, k2, alpha), 0.5);
+  IntegratorSettings settings = tight();
+  settings.exact_linear = GetParam();
+  agent.enable_physical(settings, 0.0);
+  EXPECT_TRUE(agent.physical());
+  EXPECT_EQ(agent.exact(), GetParam());
+  // g = 0.8 on [0, 0.3), -1.2 on [0.3, 0.55), 0.05 after.
+  const std::vector<std::pair<double, double>> kinks{{0.0, 0.8}, {0.3, -1.2}, {0.55, 0.05}};
+  agent.set_rate(0.0, 0.8);
+  Eigen::Matrix<double, 5, 1> z;
+  z << 0.5, 0.0, 0.0, 0.5, 1.0;
+  double t_seg = 0.0, g = 0.8;
+  std::size_t next_kink = 1;
+  double max_err = 0.0;
+  for (double t = 0.01; t <= 1.5 + 1e-12; t += 0.01) {
+    if (next_kink < kinks.size() && t >= kinks[next_kink].first - 1e-12) {
+      const double tk = kinks[next_kink].first;
+      z = (closed_loop(a, b, da, db, eps, k1, k2, alpha, g) * (tk - t_seg)).exp() * z;
+      t_seg = tk;
+      g = kinks[next_kink].second;
+      agent.set_rate(tk, g);
+      ++next_kink;
+    }
+    const Eigen::Matrix<double, 5, 1> zt =
+        (closed_loop(a, b, da, db, eps, k1, k2, alpha, g) * (t - t_seg)).exp() * z;
+    const auto s = agent.advance_to(t);
+    for (int k = 0; k < 4; ++k)
+      max_err = std::max(max_err, std::abs(s[k] - zt[k]) / (1 + std::abs(zt[k])));
+    ASSERT_NEAR(s[3], agent.y(t), 1e-15);
+  }
+  EXPECT_LT(max_err, GetParam() ? 1e-12 : 1e-8);
+  // The plant tracks the ramp y with an O(eps) lag (the lumped disturbance contains p(y),
+  // itself a ramp, which a single extended state follows with a constant error).
+  const auto s = agent.advance_to(1.5);
+  EXPECT_LT(std::abs(s[0] - s[3]), eps);
+  EXPECT_GT(agent.steps(), 0u);
+  if (GetParam())
+    EXPECT_EQ(agent.rhs_evaluations(), 0u);
+  else
+    EXPECT_GT(agent.rhs_evaluations(), agent.steps());
+}
+
+INSTANTIATE_TEST_SUITE_P(Paths, AgentLinear, ::testing::Values(true, false),
+                         [](const auto& info) { return info.param ? "exact" : "odeint"; });
+
+TEST(Agent, AnsweringTheSameTimeTwiceDoesNotStepAgain) {
+  Agent<LinearPlant> agent("x", LinearPlant(-1.0, 1.0), observer(0.05), 0.0);
+  agent.enable_physical({}, 0.0);
+  agent.set_rate(0.0, 1.0);
+  const auto s1 = agent.advance_to(0.5);
+  const std::size_t steps = agent.steps();
+  const auto s2 = agent.advance_to(0.5);
+  EXPECT_EQ(agent.steps(), steps);
+  for (int k = 0; k < 4; ++k)
+    EXPECT_EQ(s1[k], s2[k]);
+}
+
+TEST(Agent, NonlinearClosedLoopMatchesAnIndependentRk4) {
+  // p(x) = -x - 0.5 sin x (nominal), truth p(x) + 0.3 x + (b + db) u with b = 2, db = 0.25.
+  const double b = 2.0, db = 0.25, eps = 0.02, k1 = 2, k2 = 1, alpha = -5;
+  auto p = [](double x, double) { return -x - 0.5 * std::sin(x); };
+  FunctionPlant plant(
+      p, b, [=](double x, double u, double t) { return p(x, t) + 0.3 * x + (b + db) * u; }, 1.5,
+      0.25);
+  Agent<FunctionPlant> agent("nl", plant, observer(eps, k1, k2, alpha), 1.0);
+  agent.enable_physical(tight(), 0.0);
+  const double g = -0.7;
+  agent.set_rate(0.0, g);
+  // Hand-written closed loop on [x, e^, ebar^, y].
+  auto rhs = [&](const std::array<double, 4>& s) {
+    const double x = s[0], eh = s[1], ebar = s[2], y = s[3];
+    const double pbar = p(eh + y, 0) - p(y, 0);
+    const double u = (alpha * eh - ebar - pbar) / b;
+    const double innov = x - y - eh;
+    return std::array<double, 4>{p(x, 0) + 0.3 * x + (b + db) * u,
+                                 ebar + pbar + (k1 / eps) * innov + b * u,
+                                 (k2 / (eps * eps)) * innov, g};
+  };
+  std::array<double, 4> s{1.0, 0.0, 0.0, 1.0};
+  const double h = 1e-5;
+  for (int check = 1; check <= 10; ++check) {
+    const double target = 0.1 * check;
+    for (int step = 0; step < 10000; ++step) {
+      auto add = [](const std::array<double, 4>& a, const std::array<double, 4>& d, double c) {
+        return std::array<double, 4>{a[0] + c * d[0], a[1] + c * d[1], a[2] + c * d[2],
+                                     a[3] + c * d[3]};
+      };
+      const auto k1v = rhs(s), k2v = rhs(add(s, k1v, h / 2)), k3v = rhs(add(s, k2v, h / 2)),
+                 k4v = rhs(add(s, k3v, h));
+      for (int k = 0; k < 4; ++k)
+        s[k] += h / 6 * (k1v[k] + 2 * k2v[k] + 2 * k3v[k] + k4v[k]);
+    }
+    const auto a = agent.advance_to(target);
+    for (int k = 0; k < 4; ++k)
+      EXPECT_NEAR(a[k], s[k], 1e-7 * (1 + std::abs(s[k]))) << k << " t " << target;
+    EXPECT_NEAR(agent.control(a, target),
+                (alpha * a[1] - a[2] - (p(a[1] + a[3], 0) - p(a[3], 0))) / b, 1e-12);
+  }
+}
+
+TEST(Agent, NonFiniteStateIsReportedWithAgentAndTime) {
+  FunctionPlant plant([](double x, double) { return -x; }, 1.0,
+                      [](double x, double u, double t) {
+                        return t > 0.5 ? std::numeric_limits<double>::quiet_NaN() : -x + u;
+                      });
+  Agent<FunctionPlant> agent("boom", plant, observer(0.05), 0.0);
+  agent.enable_physical({}, 0.0);
+  agent.set_rate(0.0, 1.0);
+  try {
+    agent.advance_to(1.0);
+    ADD_FAILURE() << "no exception";
+  } catch (const etopt::numerical_failure& e) {
+    EXPECT_EQ(e.who(), "boom");
+    EXPECT_GT(e.time(), 0.5);
+    EXPECT_LT(e.time(), 0.6);
+    EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Plant, ModelsReportTheirConceptValues) {
+  const LinearPlant lp(-2.0, 2.0, 0.5, -0.3);
+  EXPECT_EQ(lp.nominal(3.0, 0.0), -6.0);
+  EXPECT_EQ(lp.gain(), 2.0);
+  EXPECT_DOUBLE_EQ(lp.rate(1.0, 2.0, 0.0), -1.5 + 1.7 * 2.0);
+  EXPECT_EQ(lp.lipschitz(), 2.0);
+  EXPECT_DOUBLE_EQ(lp.rho_b(), 0.3);  // unknown bound: |db|
+  EXPECT_EQ(LinearPlant(-2.0, 2.0, 0.0, 0.0, 0.7).rho_b(), 0.7);
+  ASSERT_TRUE(lp.linear().has_value());
+  EXPECT_EQ(lp.linear()->true_a, -1.5);
+  EXPECT_THROW(LinearPlant(-1.0, 0.0), etopt::invalid_model);
+  EXPECT_THROW(LinearPlant(NAN, 1.0), etopt::invalid_model);
+  const FunctionPlant fp([](double x, double) { return x; }, 1.0,
+                         [](double x, double u, double) { return x + u; });
+  EXPECT_TRUE(std::isnan(fp.lipschitz()));
+  EXPECT_FALSE(fp.linear().has_value());
+  EXPECT_THROW(FunctionPlant({}, 1.0, [](double, double, double) { return 0.0; }),
+               etopt::invalid_model);
+  EXPECT_THROW(FunctionPlant([](double x, double) { return x; }, 0.0,
+                             [](double, double, double) { return 0.0; }),
+               etopt::invalid_model);
+}
+
+}  // namespace

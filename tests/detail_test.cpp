@@ -1,0 +1,116 @@
+// Tests of etopt/detail: the indexed heap against a std::set reference under random
+// update / remove / pop sequences (ties broken by index), and the broadcast line against its
+// closed form z(t) = base + rate (t - t_base).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "etopt/detail/broadcast_line.hpp"
+#include "etopt/detail/indexed_heap.hpp"
+
+namespace {
+
+using etopt::detail::BroadcastLine;
+using etopt::detail::IndexedHeap;
+
+TEST(IndexedHeap, MatchesAnOrderedSetUnderRandomOperations) {
+  std::mt19937_64 rng(1);
+  const std::size_t N = 64;
+  IndexedHeap heap(N);
+  std::set<std::pair<double, std::size_t>> ref;
+  std::vector<double> key(N, 0.0);
+  std::vector<bool> in(N, false);
+  std::uniform_int_distribution<std::size_t> id(0, N - 1);
+  std::uniform_int_distribution<int> op(0, 9);
+  std::uniform_int_distribution<int> coarse(0, 20);  // many equal keys: exercises tie order
+  for (int step = 0; step < 20000; ++step) {
+    const int o = op(rng);
+    if (o < 6) {
+      const std::size_t i = id(rng);
+      const double k = static_cast<double>(coarse(rng));
+      if (in[i]) ref.erase({key[i], i});
+      key[i] = k;
+      in[i] = true;
+      ref.insert({k, i});
+      heap.update(i, k);
+    } else if (o < 8) {
+      const std::size_t i = id(rng);
+      if (in[i]) ref.erase({key[i], i});
+      in[i] = false;
+      heap.remove(i);
+    } else if (!ref.empty()) {
+      const auto expected = *ref.begin();
+      ASSERT_EQ(heap.top(), expected.second) << "step " << step;
+      ASSERT_EQ(heap.top_key(), expected.first);
+      ASSERT_EQ(heap.pop(), expected.second);
+      ref.erase(ref.begin());
+      in[expected.second] = false;
+    }
+    ASSERT_EQ(heap.size(), ref.size());
+    ASSERT_EQ(heap.empty(), ref.empty());
+    const std::size_t probe = id(rng);
+    ASSERT_EQ(heap.contains(probe), static_cast<bool>(in[probe]));
+    if (in[probe]) {
+      ASSERT_EQ(heap.key(probe), key[probe]);
+    }
+  }
+  // Draining gives the sorted order.
+  while (!ref.empty()) {
+    ASSERT_EQ(heap.pop(), ref.begin()->second);
+    ref.erase(ref.begin());
+  }
+  EXPECT_TRUE(heap.empty());
+  EXPECT_EQ(heap.top_key(), std::numeric_limits<double>::infinity());
+}
+
+TEST(BroadcastLine, IsContinuousAndPiecewiseLinear) {
+  BroadcastLine<double> z(2.0);
+  EXPECT_EQ(z.value(5.0), 2.0);
+  EXPECT_EQ(z.tilde(), 2.0);
+  EXPECT_EQ(z.broadcasts(), 0u);
+  EXPECT_EQ(z.min_interval(), std::numeric_limits<double>::infinity());
+  z.set_rate(1.0, 3.0);  // z = 2 + 3 (t - 1) for t >= 1
+  EXPECT_DOUBLE_EQ(z.value(2.0), 5.0);
+  EXPECT_DOUBLE_EQ(z.error(2.0), 3.0);
+  EXPECT_EQ(z.rate(), 3.0);
+  EXPECT_EQ(z.rate_since(), 1.0);
+  EXPECT_DOUBLE_EQ(z.broadcast(2.0), 5.0);
+  EXPECT_EQ(z.tilde(), z.value(2.0));
+  EXPECT_EQ(z.error(2.0), 0.0);
+  z.set_rate(3.0, -1.0);  // continuous at t = 3: z(3) = 8
+  EXPECT_DOUBLE_EQ(z.value(3.0), 8.0);
+  EXPECT_DOUBLE_EQ(z.value(4.5), 6.5);
+  z.broadcast(2.5);
+  z.broadcast(4.5);
+  EXPECT_EQ(z.broadcasts(), 3u);
+  EXPECT_DOUBLE_EQ(z.min_interval(), 0.5);
+  EXPECT_EQ(z.last_broadcast(), 4.5);
+  z.reset(5.0, -1.0);
+  EXPECT_EQ(z.rate(), 0.0);
+  EXPECT_EQ(z.value(9.0), -1.0);
+}
+
+TEST(BroadcastLine, RandomRateChangesAgreeWithSummedSegments) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-2.0, 2.0), dt(0.0, 0.3);
+  BroadcastLine<double> z(0.5);
+  double t = 0.0, value = 0.5, rate = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    const double step = dt(rng);
+    value += rate * step;
+    t += step;
+    rate = u(rng);
+    z.set_rate(t, rate);
+    ASSERT_NEAR(z.value(t), value, 1e-11);
+  }
+  BroadcastLine<float> f(1.0f);
+  f.set_rate(0.0f, 2.0f);
+  EXPECT_FLOAT_EQ(f.value(0.5f), 2.0f);
+}
+
+}  // namespace
