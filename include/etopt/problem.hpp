@@ -347,28 +347,48 @@ class Problem {
                           std::to_string(n()) + ")");
   }
 
-  /// rho(C^T C) = rho(C C^T): dense eigen-solve of the m x m Gram matrix when small, power
-  /// iteration on C^T C otherwise (a lower estimate converged to 1e-13 relative change).
+  /// rho(C^T C) = rho(C C^T): dense eigen-solve of the m x m Gram matrix when m <= 300;
+  /// otherwise Lanczos on C^T C without reorthogonalisation (the largest Ritz value converges
+  /// to the top of the spectrum quickly even when it is clustered), to 1e-14 relative change.
   static double spectral_radius_CtC(const SparseMatrix& C) {
     if (C.rows() == 0) return 0.0;
-    if (C.rows() <= 1500) {
+    if (C.rows() <= 300) {
       const Eigen::MatrixXd G = Eigen::MatrixXd(C * SparseMatrix(C.transpose()));
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G, Eigen::EigenvaluesOnly);
       return es.eigenvalues().maxCoeff();
     }
-    Eigen::VectorXd v(C.cols());
+    const Index steps = std::min<Index>(C.cols(), 400);
+    Eigen::VectorXd v(C.cols()), v_prev = Eigen::VectorXd::Zero(C.cols());
     for (Index i = 0; i < v.size(); ++i)
       v[i] = 1.0 + 1e-3 * static_cast<double>(i % 7);
     v.normalize();
-    double lambda = 0.0;
-    for (int it = 0; it < 20000; ++it) {
+    std::vector<double> alpha, beta;
+    double b_prev = 0.0, lambda = 0.0;
+    for (Index k = 0; k < steps; ++k) {
       Eigen::VectorXd w = C.transpose() * (C * v);
-      const double next = v.dot(w);
-      const double norm = w.norm();
-      if (norm == 0.0) return 0.0;
-      v = w / norm;
-      if (std::abs(next - lambda) <= 1e-13 * next) return next;
-      lambda = next;
+      const double a = v.dot(w);
+      w -= a * v + b_prev * v_prev;
+      alpha.push_back(a);
+      const double b = w.norm();
+      const bool breakdown = b <= 1e-14 * std::abs(a);
+      if ((k + 1) % 25 == 0 || breakdown || k + 1 == steps) {
+        const Index s = static_cast<Index>(alpha.size());
+        Eigen::MatrixXd T = Eigen::MatrixXd::Zero(s, s);
+        for (Index j = 0; j < s; ++j) {
+          T(j, j) = alpha[static_cast<std::size_t>(j)];
+          if (j + 1 < s) T(j, j + 1) = T(j + 1, j) = beta[static_cast<std::size_t>(j)];
+        }
+        const double next =
+            Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(T, Eigen::EigenvaluesOnly)
+                .eigenvalues()
+                .maxCoeff();
+        if (breakdown || std::abs(next - lambda) <= 1e-14 * next) return next;
+        lambda = next;
+      }
+      beta.push_back(b);
+      v_prev = v;
+      v = w / b;
+      b_prev = b;
     }
     return lambda;
   }
