@@ -313,11 +313,6 @@ void Reader::read_simulation(const Map& top) {
     o.exact_linear = boolean(*v, integ.name("exact_linear"));
   if (const Node* v = integ.get("predict_roots"))
     o.predict_roots = boolean(*v, integ.name("predict_roots"));
-  if (o.threads != 1)
-    s_.warnings.push_back(
-        "simulation.threads = " + std::to_string(o.threads) +
-        ": the physical layer runs on one thread in this version (outputs are the same "
-        "for any value)");
 }
 
 void Reader::read_per_agent(const Node* node, const std::string& key, PerAgent& out,

@@ -105,7 +105,7 @@ struct SimulationSpec {
   bool physical = true;
   TriggerSpec trigger;
   double rel_tol = 1e-8, abs_tol = 1e-10, event_tol = 1e-12, max_dt = 0.0;
-  bool exact_linear = true;  ///< stored; the closed-form path is not implemented yet
+  bool exact_linear = true;  ///< linear plants propagated in closed form between kinks
   bool predict_roots = true;
   int threads = 1;
   Loc t_end_loc, lagrangian_loc;

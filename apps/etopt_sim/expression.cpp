@@ -19,6 +19,7 @@ struct Expression::Impl {
   Loc loc;
   unsigned used = 0;
   unsigned variables = 0;
+  Params params;
 };
 
 namespace {
@@ -59,6 +60,7 @@ Expression Expression::compile(const std::string& text, unsigned variables, cons
   im.what = what;
   im.loc = loc;
   im.variables = variables;
+  im.params = params;
   const std::string head = what + " = \"" + text + "\": ";
   if (std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c); }))
     throw InputError(loc, head + "the expression is empty; expected an expression in " +
@@ -112,6 +114,211 @@ double Expression::operator()(double x_value, double t_value, double z_value) co
                                  (at.empty() ? "" : " at" + at) + "; expected a finite value");
   }
   return v;
+}
+
+namespace {
+
+/// Recursive descent over the expression text, tracking the affine form c0 + c1 x of every
+/// subexpression that contains x; subexpressions without x are evaluated by muparser on their
+/// own text, so functions and constants need no special handling here.
+class AffineAnalysis {
+ public:
+  AffineAnalysis(const std::string& text, const Params& params) : s_(text) {
+    for (const auto& p : params)
+      constants_.DefineConst(p.first, p.second);
+  }
+  std::optional<std::pair<double, double>> run() {
+    try {
+      tokenize();
+      const Form f = expr();
+      if (pos_ != tokens_.size()) return std::nullopt;
+      const Form g = value(f);
+      return std::make_pair(g.c0, g.c1);
+    } catch (const Fail&) {
+      return std::nullopt;
+    } catch (const mu::Parser::exception_type&) {
+      return std::nullopt;
+    }
+  }
+
+ private:
+  struct Fail {};
+  struct Token {
+    char kind;  // 'n' number, 'i' identifier, or the operator character
+    std::string text;
+    std::size_t begin, end;
+  };
+  struct Form {
+    bool has_x;
+    double c0, c1;
+    std::size_t begin, end;
+  };
+
+  void tokenize() {
+    std::size_t i = 0;
+    while (i < s_.size()) {
+      const char c = s_[i];
+      if (std::isspace(static_cast<unsigned char>(c))) {
+        ++i;
+      } else if (std::isdigit(static_cast<unsigned char>(c)) || c == '.') {
+        std::size_t j = i;
+        while (j < s_.size() && (std::isdigit(static_cast<unsigned char>(s_[j])) || s_[j] == '.'))
+          ++j;
+        if (j < s_.size() && (s_[j] == 'e' || s_[j] == 'E')) {
+          std::size_t k = j + 1;
+          if (k < s_.size() && (s_[k] == '+' || s_[k] == '-')) ++k;
+          if (k < s_.size() && std::isdigit(static_cast<unsigned char>(s_[k]))) {
+            j = k;
+            while (j < s_.size() && std::isdigit(static_cast<unsigned char>(s_[j])))
+              ++j;
+          }
+        }
+        tokens_.push_back({'n', s_.substr(i, j - i), i, j});
+        i = j;
+      } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+        std::size_t j = i;
+        while (j < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[j])) || s_[j] == '_'))
+          ++j;
+        tokens_.push_back({'i', s_.substr(i, j - i), i, j});
+        i = j;
+      } else if (std::string("+-*/^(),").find(c) != std::string::npos) {
+        tokens_.push_back({c, std::string(1, c), i, i + 1});
+        ++i;
+      } else {
+        throw Fail{};  // comparison, logic, ternary, ...: not analysed
+      }
+    }
+  }
+  const Token* peek() const { return pos_ < tokens_.size() ? &tokens_[pos_] : nullptr; }
+  bool accept(char kind) {
+    if (peek() && peek()->kind == kind) return ++pos_, true;
+    return false;
+  }
+  /// The affine form of f, evaluating it with muparser if it does not contain x.
+  Form value(const Form& f) {
+    if (f.has_x) return f;
+    constants_.SetExpr(s_.substr(f.begin, f.end - f.begin));
+    const double v = constants_.Eval();
+    if (!std::isfinite(v)) throw Fail{};
+    return {false, v, 0.0, f.begin, f.end};
+  }
+  Form expr() {
+    Form f = term();
+    while (peek() && (peek()->kind == '+' || peek()->kind == '-')) {
+      const char op = tokens_[pos_++].kind;
+      Form g = term();
+      f = combine(f, g, op);
+    }
+    return f;
+  }
+  Form term() {
+    Form f = unary();
+    while (peek() && (peek()->kind == '*' || peek()->kind == '/')) {
+      const char op = tokens_[pos_++].kind;
+      Form g = unary();
+      f = combine(f, g, op);
+    }
+    return f;
+  }
+  Form unary() {
+    if (peek() && (peek()->kind == '-' || peek()->kind == '+')) {
+      const Token& t = tokens_[pos_++];
+      Form f = unary();
+      if (f.has_x && t.kind == '-') f.c0 = -f.c0, f.c1 = -f.c1;
+      f.begin = t.begin;
+      return f;
+    }
+    return power();
+  }
+  Form power() {
+    Form f = primary();
+    if (accept('^')) {
+      Form g = unary();
+      if (g.has_x) throw Fail{};
+      if (!f.has_x) return {false, 0.0, 0.0, f.begin, g.end};
+      const double e = value(g).c0;
+      if (e != 1.0) throw Fail{};
+      f.end = g.end;
+    }
+    return f;
+  }
+  Form primary() {
+    const Token* t = peek();
+    if (!t) throw Fail{};
+    ++pos_;
+    if (t->kind == 'n') return {false, 0.0, 0.0, t->begin, t->end};
+    if (t->kind == '(') {
+      Form f = expr();
+      const Token* close = peek();
+      if (!close || close->kind != ')') throw Fail{};
+      ++pos_;
+      f.begin = t->begin;
+      f.end = close->end;
+      return f;
+    }
+    if (t->kind == 'i') {
+      if (t->text == "t" || t->text == "z") throw Fail{};
+      if (t->text == "x" && !(peek() && peek()->kind == '('))
+        return {true, 0.0, 1.0, t->begin, t->end};
+      if (peek() && peek()->kind == '(') {  // a function call: constant unless x is inside
+        const std::size_t begin = t->begin;
+        int depth = 0;
+        std::size_t end = t->end;
+        do {
+          const Token* u = peek();
+          if (!u) throw Fail{};
+          if (u->kind == '(') ++depth;
+          if (u->kind == ')') --depth;
+          if (u->kind == 'i' && (u->text == "x" || u->text == "t" || u->text == "z")) throw Fail{};
+          end = u->end;
+          ++pos_;
+        } while (depth > 0);
+        return {false, 0.0, 0.0, begin, end};
+      }
+      return {false, 0.0, 0.0, t->begin, t->end};  // a param or constant
+    }
+    throw Fail{};
+  }
+  Form combine(const Form& a0, const Form& b0, char op) {
+    const std::size_t begin = a0.begin, end = b0.end;
+    if (!a0.has_x && !b0.has_x) return {false, 0.0, 0.0, begin, end};
+    const Form a = value(a0), b = value(b0);
+    switch (op) {
+      case '+':
+        return {true, a.c0 + b.c0, a.c1 + b.c1, begin, end};
+      case '-':
+        return {true, a.c0 - b.c0, a.c1 - b.c1, begin, end};
+      case '*':
+        if (!a.has_x) return {true, a.c0 * b.c0, a.c0 * b.c1, begin, end};
+        if (!b.has_x) return {true, a.c0 * b.c0, a.c1 * b.c0, begin, end};
+        throw Fail{};
+      case '/':
+        if (b.has_x || b.c0 == 0.0) throw Fail{};
+        return {true, a.c0 / b.c0, a.c1 / b.c0, begin, end};
+    }
+    throw Fail{};
+  }
+
+  const std::string& s_;
+  mu::Parser constants_;
+  std::vector<Token> tokens_;
+  std::size_t pos_ = 0;
+};
+
+}  // namespace
+
+std::optional<std::pair<double, double>> Expression::affine_in_x() const {
+  const Impl& im = *impl_;
+  if (im.used & (t | z)) return std::nullopt;
+  auto form = AffineAnalysis(im.text, im.params).run();
+  if (!form) return std::nullopt;
+  // Safety net: the form must reproduce muparser's values.
+  for (double xv : {-7.25, -0.5, 0.0, 0.375, 3.0, 1234.5}) {
+    const double v = (*this)(xv, 0.0, 0.0);
+    const double f = form->first + form->second * xv;
+    if (!(std::abs(v - f) <= 1e-12 * (1.0 + std::abs(v)))) return std::nullopt;
+  }
+  return form;
 }
 
 const std::string& Expression::text() const {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,6 +37,10 @@ class Expression {
 
   bool valid() const noexcept { return impl_ != nullptr; }
   const std::string& text() const;
+  /// (c0, c1) such that the value is c0 + c1 x for every x, if the text is affine in x
+  /// (sums, products with constants, division by constants) and uses neither t nor z.
+  /// nullopt when that cannot be shown; used to recognise exactly linear plants.
+  std::optional<std::pair<double, double>> affine_in_x() const;
   /// True iff the text uses the variable.
   bool uses(Variables v) const;
   const Loc& loc() const;

@@ -76,6 +76,7 @@ struct Model {
   double kappa = 0.0;
   double gamma_bound = 0.0, kappa_bound = 0.0;
   int rank = 0;
+  int linear_plants = 0;  ///< plants recognised as exactly linear
   double rho = 0.0, M_lo = 0.0, M_hi = 0.0;
   std::vector<std::string> warnings;  ///< spec warnings + driver warnings
 };
@@ -201,11 +202,21 @@ Model build(const Spec& spec) {
   for (const auto& a : spec.agents) {
     const Expression p = a.plant.p, dp = a.plant.dp, w = a.plant.w;
     const double gain = a.plant.b + a.plant.db;
+    // An exactly linear, time-invariant plant (p = a x, dp = da x, w = 0) can be propagated in
+    // closed form between kinks (simulation.integrator.exact_linear).
+    std::optional<etopt::LinearCoefficients> linear;
+    if (a.plant.given) {
+      const auto pa = p.affine_in_x(), da = dp.affine_in_x(), wa = w.affine_in_x();
+      if (pa && da && wa && pa->first == 0.0 && da->first == 0.0 && wa->first == 0.0 &&
+          wa->second == 0.0)
+        linear = etopt::LinearCoefficients{pa->second, a.plant.b, pa->second + da->second, gain};
+    }
+    if (linear) ++model.linear_plants;
     Plant plant([p](double x, double t) { return p(x, t); }, a.plant.b,
                 [p, dp, w, gain](double x, double u, double t) {
                   return p(x, t) + dp(x, t) + gain * u + w(0.0, t);
                 },
-                a.plant.lipschitz, a.plant.rho_b);
+                a.plant.lipschitz, a.plant.rho_b, linear);
     etopt::LadrcObserver<double> observer(a.observer, "agent " + a.id + ": observer");
     agents.emplace_back(a.id, std::move(plant), observer, a.x0);
   }
@@ -220,6 +231,8 @@ Model build(const Spec& spec) {
   opt.integrator.max_dt = spec.sim.max_dt;
   opt.event_tol = spec.sim.event_tol;
   opt.predict_roots = spec.sim.predict_roots;
+  opt.integrator.exact_linear = spec.sim.exact_linear;
+  opt.threads = spec.sim.threads;
   model.driver = std::make_unique<DriverType>(std::move(*problem), std::move(graph),
                                               std::move(*trigger), std::move(agents), opt);
   for (const auto& sc : spec.scenario) {
@@ -287,6 +300,7 @@ Json summary_head(const Spec& spec, const Model* model) {
   j["r_min"] = per_agent_values(spec, model->r_min, family);
   if (rule == etopt::TriggerRule::centralized) j["kappa"] = model->kappa;
   if (rule == etopt::TriggerRule::periodic) j["period"] = spec.sim.trigger.period;
+  j["linear_plants"] = model->linear_plants;
   return j;
 }
 
@@ -509,6 +523,14 @@ void validate(const Spec& spec, std::ostream& out) {
     print_number_table(out, names,
                        std::vector<double>(opt.mu.data(), opt.mu.data() + opt.mu.size()));
   }
+  if (spec.sim.physical)
+    out << "physical layer: " << model.linear_plants << " of " << spec.n()
+        << " plants exactly linear"
+        << (spec.sim.exact_linear ? " (propagated in closed form)"
+                                  : " (exact_linear: false: stepped)")
+        << ", threads " << spec.sim.threads << "\n";
+  else
+    out << "physical layer: off (simulation.physical: false)\n";
   if (!spec.scenario.empty()) out << "scenario: " << spec.scenario.size() << " timed change(s)\n";
   out << "output: " << spec.output_dir << " (not written: --validate)\n";
   out << "warnings: " << model.warnings.size() << "\n";
