@@ -447,7 +447,10 @@ class Problem {
       M_hi_ = std::max(M_hi_, cost_scale() * b.hi);
     }
 
-    // Rank and a maximal independent set of active rows: rank-revealing sparse QR of C'^T.
+    // Rank and a maximal independent set of active rows. Small: rank-revealing sparse QR of
+    // C'^T. Large (Eigen's SparseQR costs O(n m) there): LDL^T of the slightly shifted Gram
+    // matrix C C^T + delta I in a fill-reducing order; a row whose pivot collapses to the
+    // shift depends on the rows eliminated before it.
     std::vector<Index> active;
     for (Index l = 0; l < mm; ++l)
       if (constraint_active(l)) active.push_back(l);
@@ -455,16 +458,36 @@ class Problem {
     rank_ = 0;
     if (!active.empty()) {
       SparseMatrix Ca = reduced_rows(active);
-      Eigen::SparseMatrix<double> CaT = Eigen::SparseMatrix<double>(Ca.transpose());
-      CaT.makeCompressed();
-      Eigen::SparseQR<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> qr;
-      qr.compute(CaT);
-      if (qr.info() != Eigen::Success)
-        throw numerical_failure("rank detection: sparse QR of C^T failed", "problem", 0.0);
-      rank_ = qr.rank();
-      const auto& perm = qr.colsPermutation().indices();
-      for (Index k = 0; k < rank_; ++k)
-        independent_.push_back(active[static_cast<std::size_t>(perm[k])]);
+      if (active.size() <= 3000) {
+        Eigen::SparseMatrix<double> CaT = Eigen::SparseMatrix<double>(Ca.transpose());
+        CaT.makeCompressed();
+        Eigen::SparseQR<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> qr;
+        qr.compute(CaT);
+        if (qr.info() != Eigen::Success)
+          throw numerical_failure("rank detection: sparse QR of C^T failed", "problem", 0.0);
+        rank_ = qr.rank();
+        const auto& perm = qr.colsPermutation().indices();
+        for (Index k = 0; k < rank_; ++k)
+          independent_.push_back(active[static_cast<std::size_t>(perm[k])]);
+      } else {
+        Eigen::SparseMatrix<double> G =
+            Eigen::SparseMatrix<double>(Ca * SparseMatrix(Ca.transpose()));
+        const double diag_max = G.diagonal().maxCoeff();
+        const double delta = 1e-13 * diag_max;
+        Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
+        ldlt.setShift(delta);
+        ldlt.compute(G);
+        if (ldlt.info() != Eigen::Success)
+          throw numerical_failure("rank detection: factorisation of C C^T failed", "problem", 0.0);
+        const Eigen::VectorXd D = ldlt.vectorD();
+        const auto& P = ldlt.permutationP().indices();
+        for (Index k = 0; k < static_cast<Index>(active.size()); ++k) {
+          const Index pos = P[k];
+          if (D[pos] > 1e-8 * G.coeff(k, k) + 1e3 * delta)
+            independent_.push_back(active[static_cast<std::size_t>(k)]);
+        }
+        rank_ = static_cast<Index>(independent_.size());
+      }
       std::sort(independent_.begin(), independent_.end());
     }
     warnings_.erase(std::remove_if(warnings_.begin(), warnings_.end(),
