@@ -36,6 +36,7 @@ std::string variable_list(unsigned variables, const Params& params) {
 }
 
 std::string fmt(double v) {
+  if (std::isnan(v)) return "nan";
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
@@ -79,6 +80,7 @@ Expression Expression::compile(const std::string& text, unsigned variables, cons
     if (vars.count("x")) im.used |= x;
     if (vars.count("t")) im.used |= t;
     if (vars.count("z")) im.used |= z;
+    im.parser.Eval();  // GetUsedVar ignores undefined names: parse for real
   } catch (const mu::Parser::exception_type& err) {
     const std::string token = err.GetToken();
     if (err.GetCode() == mu::ecUNASSIGNABLE_TOKEN && !token.empty()) {

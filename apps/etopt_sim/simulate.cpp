@@ -62,8 +62,10 @@ void check_curvature(const Spec& spec, const CostSpec& c, const std::string& id,
   try {
     etopt::Problem probe({make_cost(c)}, C, Eigen::VectorXd::Zero(1), o, {id}, {"probe"});
   } catch (const etopt::invalid_model& e) {
+    std::string msg = e.what();
+    if (msg.rfind(id + ": ", 0) == 0) msg = msg.substr(id.size() + 2);
     throw InputError(c.curvature_loc,
-                     where + ": " + e.what() + " (f'' sampled on problem.curvature_sample = [" +
+                     where + ": " + msg + " (f'' sampled on problem.curvature_sample = [" +
                          fmt(spec.curvature_sample_lo) + ", " + fmt(spec.curvature_sample_hi) +
                          "]); expected bounds that hold there");
   }

@@ -1,0 +1,605 @@
+// End-to-end tests of etopt_sim: the built binary is run on small configs (tests/app/) and its
+// exit status, messages and output files are checked against CONFIG.md and the KKT optimum.
+//
+// - Example1.*: the paper's Example 1 (tests/app/ex1, cost_scale 0.04, t_end 20, physical on)
+//   converges to (0.7, 0.3, 0.3, 0.7); variants: continuous baseline, optimisation layer only,
+//   timed changes against closed-form optima, the params drawn exactly as CONFIG.md specifies.
+// - Outputs.*: CSV columns exactly as CONFIG.md, sample times, output.agents.
+// - Determinism.*: two runs (and 1 vs 2 threads) give byte-identical CSV files.
+// - Overrides.*: --set on scalars, mappings, list elements by id; a misspelt path.
+// - Failure.*: a run killed half way (SIGKILL) and a numerically failing run leave no file
+//   that looks complete; summary.json says why.
+// - Cli.*: --help, --version, --validate, a missing config.
+// - BadInput/*: one file per case in tests/app/bad/, each ending with its expectations:
+//     # args: extra arguments (default: a normal run into a scratch folder)
+//     # expect-exit: N        (default 2)
+//     # expect-loc: LINE:COL  (the message starts with FILE:LINE:COL:)
+//     # expect: text          (the message contains text; repeatable)
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+const std::string sim = ETOPT_SIM_EXE;
+const fs::path source_dir = ETOPT_APP_TEST_DIR;
+const fs::path work_root = ETOPT_APP_WORK_DIR;
+const std::string ex1 = (source_dir / "ex1" / "config.yaml").string();
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A scratch folder for the current test (emptied).
+fs::path scratch(const std::string& suffix = "") {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = std::string(info->test_suite_name()) + "." + info->name() + suffix;
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_') c = '_';
+  const fs::path p = work_root / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+/// Starts etopt_sim with stdout / stderr redirected to files in dir; returns the pid.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& dir) {
+  std::vector<std::string> argv_s = {sim};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s)
+    argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  const std::string out = (dir / "stdout.txt").string(), err = (dir / "stderr.txt").string();
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, sim.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return -1;
+  return pid;
+}
+
+Result run(const std::vector<std::string>& args, const fs::path& dir) {
+  Result r;
+  const pid_t pid = spawn(args, dir);
+  if (pid < 0) return r;
+  int status = 0;
+  waitpid(pid, &status, 0);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = read_file(dir / "stdout.txt");
+  r.err = read_file(dir / "stderr.txt");
+  return r;
+}
+
+Json summary(const fs::path& out) {
+  return Json::parse(read_file(out / "summary.json"));
+}
+
+std::vector<std::string> lines(const fs::path& p) {
+  std::vector<std::string> v;
+  std::ifstream in(p);
+  for (std::string s; std::getline(in, s);)
+    v.push_back(s);
+  return v;
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> v;
+  std::string cur;
+  std::istringstream in(s);
+  while (std::getline(in, cur, sep))
+    v.push_back(cur);
+  if (!s.empty() && s.back() == sep) v.push_back("");
+  return v;
+}
+
+const std::vector<std::string> agents = {"x11", "x12", "x21", "x22"};
+const std::vector<double> kkt = {0.7, 0.3, 0.3, 0.7};
+
+// ---- Example 1 end to end ---------------------------------------------------------------------
+
+TEST(Example1, ConvergesToTheKktOptimum) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  const Result r = run({ex1, "--out", out.string()}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("etopt_sim: ok", 0), 0u) << r.out;
+  const Json s = summary(out);
+  for (const char* key : {"status",
+                          "n",
+                          "m",
+                          "rank",
+                          "rho_CtC",
+                          "M_lo",
+                          "M_hi",
+                          "gamma",
+                          "r_min",
+                          "optimum",
+                          "final",
+                          "max_abs_y_error",
+                          "max_abs_x_error",
+                          "broadcasts",
+                          "broadcasts_total",
+                          "min_interval",
+                          "scenario_errors",
+                          "rhs_evaluations",
+                          "wall_seconds",
+                          "warnings"})
+    EXPECT_TRUE(s.contains(key)) << "summary.json lacks " << key;
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_EQ(s["n"], 4);
+  EXPECT_EQ(s["m"], 4);
+  EXPECT_EQ(s["rank"], 3);
+  EXPECT_NEAR(s["rho_CtC"].get<double>(), 4.0, 1e-12);
+  EXPECT_NEAR(s["M_lo"].get<double>(), 0.4, 1e-12);  // 2 * 5 * 0.04
+  EXPECT_NEAR(s["M_hi"].get<double>(), 1.6, 1e-12);  // 2 * 20 * 0.04
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    EXPECT_NEAR(s["optimum"][agents[i]].get<double>(), kkt[i], 1e-12);
+    EXPECT_NEAR(s["final"][agents[i]]["y"].get<double>(), kkt[i], 1e-3);
+    EXPECT_NEAR(s["final"][agents[i]]["x"].get<double>(), kkt[i], 1e-3);
+  }
+  EXPECT_LT(s["max_abs_y_error"].get<double>(), 1e-3);
+  EXPECT_LT(s["max_abs_x_error"].get<double>(), 1e-3);
+  // gamma auto = 0.9 x bound for every agent and constraint, r_min = 0.5 x gamma.
+  const double bound = s["gamma_bound"].get<double>();
+  for (const auto& [id, g] : s["gamma"].items()) {
+    EXPECT_NEAR(g.get<double>(), 0.9 * bound, 1e-15) << id;
+    EXPECT_NEAR(s["r_min"][id].get<double>(), 0.45 * bound, 1e-15) << id;
+  }
+  // Counts agree with events.csv.
+  const auto ev = lines(out / "events.csv");
+  EXPECT_EQ(ev.size() - 1, s["broadcasts_total"].get<std::size_t>());
+  std::size_t sum = 0;
+  for (const auto& [id, c] : s["broadcasts"].items())
+    sum += c.get<std::size_t>();
+  EXPECT_EQ(sum, s["broadcasts_total"].get<std::size_t>());
+  EXPECT_EQ(s["broadcasts"].size(), 8u);
+  for (const auto& [id, mi] : s["min_interval"].items())
+    EXPECT_GT(mi.get<double>(), 0.0) << id;
+  bool rank_warning = false;
+  for (const auto& w : s["warnings"])
+    rank_warning = rank_warning || w.get<std::string>().find("rank") == 0;
+  EXPECT_TRUE(rank_warning);
+  // No partial file left behind.
+  for (const char* f :
+       {"traces.csv.part", "multipliers.csv.part", "events.csv.part", "summary.json.part"})
+    EXPECT_FALSE(fs::exists(out / f)) << f;
+}
+
+TEST(Example1, ContinuousBaselineConverges) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  const Result r = run(
+      {ex1, "--out", out.string(), "--quiet", "--set", "simulation.trigger.rule=continuous"}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty()) << "--quiet prints nothing: " << r.out;
+  const Json s = summary(out);
+  EXPECT_LT(s["max_abs_y_error"].get<double>(), 1e-3);
+  EXPECT_LT(s["max_abs_x_error"].get<double>(), 1e-3);
+  EXPECT_EQ(s["gamma"]["x11"].get<double>(), 0.0);
+  const auto ev = lines(out / "events.csv");
+  ASSERT_EQ(ev.size(), 9u);  // header + one init broadcast per agent and constraint
+  for (std::size_t k = 1; k < ev.size(); ++k)
+    EXPECT_EQ(split(ev[k], ',')[2], "init");
+}
+
+TEST(Example1, OptimisationLayerOnly) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  const Result r =
+      run({ex1, "--out", out.string(), "-q", "--set", "simulation.physical=false"}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto tr = lines(out / "traces.csv");
+  ASSERT_GT(tr.size(), 10u);
+  for (std::size_t k = 1; k < tr.size(); k += 37) {
+    const auto f = split(tr[k], ',');
+    ASSERT_EQ(f.size(), 8u);
+    EXPECT_EQ(f[2], f[3]) << "x is written equal to y: " << tr[k];
+    EXPECT_EQ(f[5], "nan");
+    EXPECT_EQ(f[6], "nan");
+    EXPECT_EQ(f[7], "nan");
+  }
+  const Json s = summary(out);
+  EXPECT_LT(s["max_abs_y_error"].get<double>(), 1e-3);
+  EXPECT_TRUE(s["final"]["x11"]["u"].is_null());
+}
+
+TEST(Example1, ParamsAreDrawnAsConfigMdSpecifies) {
+  const auto dir = scratch();
+  const Result r = run({ex1, "--out", (dir / "out").string(), "-q", "--set", "seed=7"}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json s = summary(dir / "out");
+  // mt19937_64(seed); lo + (hi - lo) * (next() >> 11) * 2^-53; agents in order, within an agent
+  // the defaults' keys (dbv) first, then the agent's own new keys (da).
+  std::mt19937_64 rng(7);
+  auto draw = [&](double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(rng() >> 11) * 0x1p-53;
+  };
+  const double da_bound[] = {1.0, 1.5, 2.0, 2.5};
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const double dbv = draw(-0.2, 0.2);
+    const double da = draw(-da_bound[i], da_bound[i]);
+    EXPECT_EQ(s["params"][agents[i]]["dbv"].get<double>(), dbv) << agents[i];
+    EXPECT_EQ(s["params"][agents[i]]["da"].get<double>(), da) << agents[i];
+    const auto keys = s["params"][agents[i]].items().begin().key();
+    EXPECT_EQ(keys, "dbv") << "merged order: the defaults' keys first";
+  }
+}
+
+/// Scenario with closed-form optima: min 5 x11^2 + 15 x12^2 + 20 x21^2 + 10 x22^2 + 1.
+TEST(Example1, TimedCostChangeReachesTheNewOptimum) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  const Result r =
+      run({ex1, "--out", out.string(), "-q", "--set",
+           "scenario=[{at: 10, cost: {agent: x11, a: 10}}]", "--set", "simulation.t_end=30"},
+          dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json s = summary(out);
+  // With a = 10 for x11: x12 = x21 = 1 - x11, x22 = x11, 20 x11 + 20 x11 - 70 (1 - x11) = 0.
+  const double a = 7.0 / 11.0;
+  const std::vector<double> want = {a, 1 - a, 1 - a, a};
+  for (std::size_t i = 0; i < agents.size(); ++i)
+    EXPECT_NEAR(s["optimum"][agents[i]].get<double>(), want[i], 1e-12) << agents[i];
+  EXPECT_LT(s["max_abs_y_error"].get<double>(), 1e-3);
+  ASSERT_EQ(s["scenario_errors"].size(), 1u);
+  EXPECT_EQ(s["scenario_errors"][0]["at"].get<double>(), 10.0);
+  EXPECT_LT(s["scenario_errors"][0]["max_abs_y_error"].get<double>(), 1e-2);  // to the old optimum
+  std::size_t scenario_rows = 0;
+  for (const auto& l : lines(out / "events.csv"))
+    if (l.find(",scenario,") != std::string::npos) {
+      ++scenario_rows;
+      EXPECT_EQ(l.rfind("10,", 0), 0u) << l;
+    }
+  EXPECT_EQ(scenario_rows, 8u);  // every agent and constraint once
+}
+
+TEST(Example1, TimedRhsChangesAtOneInstant) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  // Two changes at t = 10 keep the rank-3 rows consistent: agent1 = task1 = 1.2.
+  const Result r = run({ex1, "--out", out.string(), "-q", "--set", "simulation.t_end=30", "--set",
+                        "scenario=[{at: 10, rhs: {constraint: agent1, scale: 1.2}}, {at: 10, rhs: "
+                        "{constraint: task1, value: 1.2}}]"},
+                       dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json s = summary(out);
+  // x12 = x21 = 1.2 - x11, x22 = x11 - 0.2: 10 x11 - 70 (1.2 - x11) + 20 (x11 - 0.2) = 0.
+  const std::vector<double> want = {0.88, 0.32, 0.32, 0.68};
+  for (std::size_t i = 0; i < agents.size(); ++i)
+    EXPECT_NEAR(s["optimum"][agents[i]].get<double>(), want[i], 1e-12) << agents[i];
+  EXPECT_LT(s["max_abs_y_error"].get<double>(), 1e-3);
+  EXPECT_EQ(s["scenario_errors"].size(), 1u) << "changes at one time are one instant";
+  std::size_t scenario_rows = 0;
+  for (const auto& l : lines(out / "events.csv"))
+    scenario_rows += l.find(",scenario,") != std::string::npos;
+  EXPECT_EQ(scenario_rows, 8u);
+}
+
+TEST(Example1, ValidatePrintsTheDerivedQuantitiesAndWritesNothing) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  const Result r = run({ex1, "--validate", "--out", out.string()}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* word :
+       {"n = 4", "m = 4", "rank(C) = 3", "rho(C^T C) = 4", "M_lo = 0.4", "M_hi = 1.6",
+        "admissible gamma bound", "gamma = ", "r_min = ", "KKT optimum", "x11  0.7", "x22  0.7",
+        "warnings: ", "rank: C has rank 3"})
+    EXPECT_NE(r.out.find(word), std::string::npos) << "missing '" << word << "' in\n" << r.out;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// ---- outputs --------------------------------------------------------------------------------
+
+TEST(Outputs, CsvColumnsAreExactlyAsConfigMd) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  ASSERT_EQ(run({ex1, "--out", out.string(), "-q", "--set", "simulation.t_end=1"}, dir).code, 0);
+  const auto tr = lines(out / "traces.csv"), mu = lines(out / "multipliers.csv"),
+             ev = lines(out / "events.csv");
+  ASSERT_FALSE(tr.empty());
+  ASSERT_FALSE(mu.empty());
+  ASSERT_FALSE(ev.empty());
+  EXPECT_EQ(tr[0], "t,agent,x,y,y_tilde,u,e_hat,ebar_hat");
+  EXPECT_EQ(mu[0], "t,constraint,mu,mu_tilde");
+  EXPECT_EQ(ev[0], "t,agent,cause,value");
+  // Sample times k * output_dt, t_end included: 21 samples x 4 agents / 4 constraints.
+  EXPECT_EQ(tr.size(), 1u + 21u * 4u);
+  EXPECT_EQ(mu.size(), 1u + 21u * 4u);
+  EXPECT_EQ(split(tr[1], ',')[0], "0");
+  EXPECT_EQ(split(tr.back(), ',')[0], "1");
+  for (const auto& l : tr)
+    EXPECT_EQ(split(l, ',').size(), 8u) << l;
+  for (const auto& l : mu)
+    EXPECT_EQ(split(l, ',').size(), 4u) << l;
+  const std::vector<std::string> causes = {"init",     "threshold", "sync",
+                                           "periodic", "central",   "scenario"};
+  for (std::size_t k = 1; k < ev.size(); ++k) {
+    const auto f = split(ev[k], ',');
+    ASSERT_EQ(f.size(), 4u) << ev[k];
+    EXPECT_NE(std::find(causes.begin(), causes.end(), f[2]), causes.end()) << ev[k];
+  }
+  // Numbers round-trip: every value parses back.
+  for (std::size_t k = 1; k < tr.size(); ++k)
+    for (std::size_t c : {0u, 2u, 3u, 4u, 5u, 6u, 7u}) {
+      const auto f = split(tr[k], ',');
+      char* end = nullptr;
+      std::strtod(f[c].c_str(), &end);
+      EXPECT_EQ(*end, '\0') << tr[k];
+    }
+}
+
+TEST(Outputs, OutputAgentsSelectsTraces) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  ASSERT_EQ(run({ex1, "--out", out.string(), "-q", "--set", "simulation.t_end=1", "--set",
+                 "output.agents=[x21]"},
+                dir)
+                .code,
+            0);
+  const auto tr = lines(out / "traces.csv");
+  ASSERT_EQ(tr.size(), 1u + 21u);
+  for (std::size_t k = 1; k < tr.size(); ++k)
+    EXPECT_EQ(split(tr[k], ',')[1], "x21");
+}
+
+// ---- determinism ------------------------------------------------------------------------------
+
+TEST(Determinism, SameInputSameSeedByteIdenticalCsv) {
+  const auto dir = scratch();
+  const std::vector<std::string> common = {ex1, "-q", "--set",
+                                           "simulation.trigger.gamma={x11: 0.03, x12: 0.025}"};
+  auto args = [&](const char* o, const char* threads) {
+    std::vector<std::string> a = common;
+    a.insert(a.end(),
+             {"--out", (dir / o).string(), "--set", std::string("simulation.threads=") + threads});
+    return a;
+  };
+  ASSERT_EQ(run(args("a", "1"), dir).code, 0);
+  ASSERT_EQ(run(args("b", "1"), dir).code, 0);
+  ASSERT_EQ(run(args("c", "2"), dir).code, 0);
+  for (const char* f : {"traces.csv", "multipliers.csv", "events.csv"}) {
+    const std::string a = read_file(dir / "a" / f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_EQ(a, read_file(dir / "b" / f)) << f << " differs between two identical runs";
+    EXPECT_EQ(a, read_file(dir / "c" / f)) << f << " differs between 1 and 2 threads";
+  }
+  // Heterogeneous gamma: the synchronisation rule acts.
+  EXPECT_NE(read_file(dir / "a" / "events.csv").find(",sync,"), std::string::npos);
+}
+
+// ---- --set
+// ----------------------------------------------------------------------------------------
+
+TEST(Overrides, ScalarsMappingsAndListElementsById) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  const Result r = run({ex1, "--out", out.string(), "-q", "--set", "simulation.t_end=2", "--set",
+                        "network.defaults.observer.eps=0.02", "--set", "network.agents.x12.x0=0.25",
+                        "--set", "problem.constraints.agent1.rhs=1"},
+                       dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json s = summary(out);
+  EXPECT_EQ(s["t_end"].get<double>(), 2.0);
+  EXPECT_EQ(s["config"]["simulation"]["t_end"], 2);
+  EXPECT_EQ(s["config"]["network"]["defaults"]["observer"]["eps"].get<double>(), 0.02);
+  EXPECT_EQ(s["config"]["network"]["agents"][1]["x0"].get<double>(), 0.25);
+  const auto tr = lines(out / "traces.csv");
+  EXPECT_EQ(split(tr.back(), ',')[0], "2");
+  const auto row = split(tr[2], ',');  // t = 0, x12: x(0) = y(0) = y~(0) = x0
+  EXPECT_EQ(row[1], "x12");
+  EXPECT_EQ(row[2], "0.25");
+  EXPECT_EQ(row[3], "0.25");
+  EXPECT_EQ(row[4], "0.25");
+}
+
+TEST(Overrides, GammaMapIsShownByValidate) {
+  const auto dir = scratch();
+  const Result r = run({ex1, "--validate", "--set", "simulation.trigger.gamma={x11: 0.0125}",
+                        "--set", "simulation.trigger.r_min=0.005"},
+                       dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("\\n +x11 +0\\.0125\\n"))) << r.out;
+  EXPECT_NE(r.out.find("r_min = 0.005 for every agent"), std::string::npos) << r.out;
+}
+
+TEST(Overrides, MisspeltPathIsAnInputErrorWithASuggestion) {
+  const auto dir = scratch();
+  const Result r = run({ex1, "--validate", "--set", "simulation.t_edn=3"}, dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--set simulation.t_edn=3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("did you mean 't_end'"), std::string::npos) << r.err;
+  const Result r2 = run({ex1, "--validate", "--set", "simulation.t_end"}, dir);
+  EXPECT_EQ(r2.code, 2);
+  EXPECT_NE(r2.err.find("key.path=value"), std::string::npos) << r2.err;
+  const Result r3 = run({ex1, "--validate", "--set", "network.agents.x99.x0=1"}, dir);
+  EXPECT_EQ(r3.code, 2);
+  EXPECT_NE(r3.err.find("no element whose id or name is 'x99'"), std::string::npos) << r3.err;
+}
+
+// ---- failures
+// -------------------------------------------------------------------------------------
+
+TEST(Failure, KilledRunLeavesNoCompleteLookingFiles) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  const pid_t pid =
+      spawn({ex1, "--out", out.string(), "-q", "--set", "simulation.t_end=1e7", "--set",
+             "simulation.output_dt=0.001", "--set", "simulation.integrator.exact_linear=false"},
+            dir);
+  ASSERT_GT(pid, 0);
+  // Wait until the run is well under way: the traces have been flushed at least once.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  std::error_code ec;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto size = fs::file_size(out / "traces.csv.part", ec);
+    if (!ec && size > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GT(fs::file_size(out / "traces.csv.part", ec), 0u) << "the run did not start writing";
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  for (const char* f : {"traces.csv", "multipliers.csv", "events.csv"})
+    EXPECT_FALSE(fs::exists(out / f)) << f << " looks complete after a killed run";
+  if (fs::exists(out / "summary.json")) {
+    EXPECT_NE(summary(out)["status"], "ok");
+  }
+}
+
+TEST(Failure, NumericalFailureSaysSoInSummary) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  // gamma far above the admissible bound at cost_scale 1 (gamma M_hi >> 2): y diverges.
+  const Result r = run({ex1, "--out", out.string(), "-q", "--set", "simulation.cost_scale=1",
+                        "--set", "simulation.physical=false", "--set",
+                        "simulation.trigger.gamma=0.5", "--set", "simulation.t_end=1e4"},
+                       dir);
+  ASSERT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("numerical failure"), std::string::npos) << r.err;
+  const Json s = summary(out);
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_NE(s["reason"].get<std::string>().find("numerical failure"), std::string::npos);
+  EXPECT_EQ(s["exit_code"], 3);
+  for (const char* f : {"traces.csv", "multipliers.csv", "events.csv"})
+    EXPECT_FALSE(fs::exists(out / f)) << f;
+}
+
+TEST(Failure, InvalidRerunReplacesOldOutputs) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  ASSERT_EQ(run({ex1, "--out", out.string(), "-q", "--set", "simulation.t_end=1"}, dir).code, 0);
+  ASSERT_TRUE(fs::exists(out / "traces.csv"));
+  // An input error found while building (not while reading): the folder says so.
+  const Result r =
+      run({ex1, "--out", out.string(), "-q", "--set", "simulation.trigger.r_min=0.5"}, dir);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_FALSE(fs::exists(out / "traces.csv"));
+  EXPECT_EQ(summary(out)["status"], "failed");
+}
+
+// ---- command line
+// ---------------------------------------------------------------------------------
+
+TEST(Cli, HelpVersionAndMissingConfig) {
+  const auto dir = scratch();
+  const Result help = run({"--help"}, dir);
+  EXPECT_EQ(help.code, 0);
+  for (const char* w : {"--out", "--set", "--validate", "--quiet", "--version"})
+    EXPECT_NE(help.out.find(w), std::string::npos) << w;
+  const Result version = run({"--version"}, dir);
+  EXPECT_EQ(version.code, 0);
+  EXPECT_EQ(version.out.rfind("etopt_sim ", 0), 0u) << version.out;
+  EXPECT_EQ(run({}, dir).code, 2);
+  EXPECT_EQ(run({ex1, "--frobnicate"}, dir).code, 2);
+  const Result missing = run({(dir / "nope.yaml").string()}, dir);
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("cannot open file"), std::string::npos) << missing.err;
+}
+
+// ---- bad input, one file per case ---------------------------------------------------------------
+
+struct BadCase {
+  std::string name;
+  fs::path file;
+};
+
+std::vector<BadCase> bad_cases() {
+  std::vector<BadCase> v;
+  for (const auto& e : fs::directory_iterator(source_dir / "bad"))
+    if (e.path().extension() == ".yaml") v.push_back({e.path().stem().string(), e.path()});
+  std::sort(v.begin(), v.end(), [](const BadCase& a, const BadCase& b) { return a.name < b.name; });
+  return v;
+}
+
+void PrintTo(const BadCase& c, std::ostream* os) {
+  *os << c.file.filename().string();
+}
+
+class BadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInput, ExitStatusAndMessage) {
+  const BadCase& c = GetParam();
+  int want_exit = 2;
+  std::string loc;
+  std::vector<std::string> words, extra;
+  for (const auto& l : lines(c.file)) {
+    auto value = [&](const std::string& key) -> std::optional<std::string> {
+      if (l.rfind(key, 0) != 0) return std::nullopt;
+      return l.substr(key.size());
+    };
+    if (auto v = value("# expect-exit: ")) want_exit = std::stoi(*v);
+    if (auto v = value("# expect-loc: ")) loc = *v;
+    if (auto v = value("# expect: ")) words.push_back(*v);
+    if (auto v = value("# args: ")) {
+      std::istringstream in(*v);
+      for (std::string a; in >> a;)
+        extra.push_back(a);
+    }
+  }
+  ASSERT_FALSE(words.empty()) << c.file << " has no '# expect:' line";
+  const auto dir = scratch("." + c.name);
+  const auto out = dir / "out";
+  std::vector<std::string> args = {c.file.string(), "--out", out.string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const Result r = run(args, dir);
+  EXPECT_EQ(r.code, want_exit) << r.err;
+  const std::string text = r.err + r.out;
+  if (!loc.empty()) {
+    const std::string where = c.file.string() + ":" + loc + ":";
+    EXPECT_NE(r.err.find(where), std::string::npos) << "expected the location " << where << " in\n"
+                                                    << r.err;
+  }
+  for (const auto& w : words)
+    EXPECT_NE(text.find(w), std::string::npos) << "expected '" << w << "' in\n" << text;
+  if (want_exit != 0) {
+    for (const char* f : {"traces.csv", "multipliers.csv", "events.csv"})
+      EXPECT_FALSE(fs::exists(out / f)) << f;
+    if (fs::exists(out / "summary.json")) {
+      EXPECT_EQ(summary(out)["status"], "failed");
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, BadInput, ::testing::ValuesIn(bad_cases()),
+                         [](const ::testing::TestParamInfo<BadCase>& info) {
+                           return info.param.name;
+                         });
+
+}  // namespace

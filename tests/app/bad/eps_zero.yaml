@@ -1,0 +1,19 @@
+# Observer eps must be > 0 (here from the defaults).
+network:
+  defaults:
+    observer: {eps: 0}
+  agents:
+    - {id: a, plant: {p: "-x", b: 1}}
+    - {id: b, plant: {p: "-x", b: 1}}
+  edges: [[a, b]]
+problem:
+  costs: {a: {a: 1}, b: {a: 2}}
+  constraints:
+    - {name: sum, terms: {a: 1, b: 1}, rhs: 1}
+simulation: {t_end: 1}
+# ---- expected (the test reads these lines; keep them last so positions stay)
+# expect-loc: 4:21
+# expect: agent a
+# expect: eps
+# expect: = 0
+# expect: > 0

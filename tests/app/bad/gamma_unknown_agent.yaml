@@ -1,0 +1,19 @@
+# A gamma for an agent that does not exist.
+network:
+  agents:
+    - {id: a, plant: {p: "-x", b: 1}}
+    - {id: b, plant: {p: "-x", b: 1}}
+  edges: [[a, b]]
+problem:
+  costs: {a: {a: 1}, b: {a: 2}}
+  constraints:
+    - {name: sum, terms: {a: 1, b: 1}, rhs: 1}
+simulation:
+  t_end: 1
+  trigger:
+    gamma: {a: 0.01, summ: 0.01}
+# ---- expected (the test reads these lines; keep them last so positions stay)
+# expect-loc: 14:22
+# expect: simulation.trigger.gamma
+# expect: 'summ'
+# expect: did you mean 'sum'

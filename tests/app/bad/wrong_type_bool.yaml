@@ -1,0 +1,18 @@
+# physical must be true or false.
+network:
+  agents:
+    - {id: a, plant: {p: "-x", b: 1}}
+    - {id: b, plant: {p: "-x", b: 1}}
+  edges: [[a, b]]
+problem:
+  costs: {a: {a: 1}, b: {a: 2}}
+  constraints:
+    - {name: sum, terms: {a: 1, b: 1}, rhs: 1}
+simulation:
+  t_end: 1
+  physical: maybe
+# ---- expected (the test reads these lines; keep them last so positions stay)
+# expect-loc: 13:13
+# expect: simulation.physical
+# expect: maybe
+# expect: true or false
