@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "etopt/detail/boxed.hpp"
 #include "etopt/detail/broadcast_line.hpp"
 #include "etopt/detail/linear_propagator.hpp"
 #include "etopt/error.hpp"
@@ -120,21 +121,24 @@ class Agent {
       if (settings.exact_linear) {
         if (const auto lc = plant_.linear()) {
           const auto& op = observer_.params();
-          propagator_ = detail::LinearPropagator::make(lc->a, lc->b, lc->true_a, lc->true_b, op.eps,
-                                                       op.k1, op.k2, op.alpha);
-          exact_ = propagator_.has_value();
+          if (auto prop = detail::LinearPropagator::make(lc->a, lc->b, lc->true_a, lc->true_b,
+                                                         op.eps, op.k1, op.k2, op.alpha)) {
+            propagator_.emplace(std::move(*prop));
+            exact_ = true;
+          }
         }
       }
     }
     if (exact_) return;
-    stepper_ = settings.max_dt > 0
-                   ? odeint::make_dense_output(settings.abs_tol, settings.rel_tol, settings.max_dt,
-                                               odeint::runge_kutta_dopri5<State>())
-                   : odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
-                                               odeint::runge_kutta_dopri5<State>());
+    stepper_.emplace(settings.max_dt > 0
+                         ? odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
+                                                     settings.max_dt,
+                                                     odeint::runge_kutta_dopri5<State>())
+                         : odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
+                                                     odeint::runge_kutta_dopri5<State>()));
     dt_guess_ = 0.1 * observer_.eps();
     if (settings.max_dt > 0 && dt_guess_ > settings.max_dt) dt_guess_ = settings.max_dt;
-    stepper_.initialize(state_, t0, dt_guess_);
+    stepper_->initialize(state_, t0, dt_guess_);
     started_ = true;
   }
   bool physical() const noexcept { return physical_; }
@@ -157,7 +161,7 @@ class Agent {
       pt_ = kink.t;
       pg_ = kink.g;
       state_[3] = py_;
-      if (!exact_) stepper_.initialize(state_, kink.t, next_dt());
+      if (!exact_) stepper_->initialize(state_, kink.t, next_dt());
     }
     if (k == pending_.size())
       pending_.clear();
@@ -218,28 +222,28 @@ class Agent {
       return;
     }
     try {
-      while (stepper_.current_time() < t) {
-        stepper_.do_step(System{this});
+      while (stepper_->current_time() < t) {
+        stepper_->do_step(System{this});
         ++steps_;
-        check_finite(stepper_.current_state(), stepper_.current_time());
+        check_finite(stepper_->current_state(), stepper_->current_time());
       }
     } catch (const boost::numeric::odeint::odeint_error& e) {
       std::ostringstream os;
       os.precision(17);
-      os << name_ << ": the stepper cannot make progress near t = " << stepper_.current_time()
+      os << name_ << ": the stepper cannot make progress near t = " << stepper_->current_time()
          << " (" << e.what() << "); likely cause: eps = " << observer_.eps()
          << " too small for the tolerances or max_dt";
-      throw numerical_failure(os.str(), name_, stepper_.current_time());
+      throw numerical_failure(os.str(), name_, stepper_->current_time());
     }
-    if (t == stepper_.current_time())
-      state_ = stepper_.current_state();
+    if (t == stepper_->current_time())
+      state_ = stepper_->current_state();
     else
-      stepper_.calc_state(t, state_);
+      stepper_->calc_state(t, state_);
     state_[3] = phys_y(t);
   }
 
   double next_dt() const {
-    double dt = started_ ? stepper_.current_time_step() : dt_guess_;
+    double dt = started_ ? stepper_->current_time_step() : dt_guess_;
     if (!(dt > 0) || !std::isfinite(dt)) dt = dt_guess_;
     return dt;
   }
@@ -255,22 +259,24 @@ class Agent {
       }
   }
 
-  std::string name_;
-  Plant plant_;
-  Observer observer_;
+  // Hot members first (the optimisation layer touches only these); the steppers live on
+  // the heap so that an agent stays a few cache lines.
   detail::BroadcastLine<double> line_;
-  State state_;
-  Stepper stepper_;
-  IntegratorSettings settings_;
   std::vector<Kink> pending_;
   double py_ = 0.0, pt_ = 0.0, pg_ = 0.0;  ///< the physical layer's input line
-  double dt_guess_ = 1e-3;
   bool physical_ = false;
   bool started_ = false;
   bool exact_ = false;
-  std::optional<detail::LinearPropagator> propagator_;
   double z_t_ = 0.0;  ///< time of state_ on the exact path
+  State state_;
+  Plant plant_;
+  Observer observer_;
+  detail::Boxed<detail::LinearPropagator> propagator_;
+  detail::Boxed<Stepper> stepper_;
+  IntegratorSettings settings_;
+  double dt_guess_ = 1e-3;
   std::size_t steps_ = 0;
+  std::string name_;
   mutable std::size_t rhs_evaluations_ = 0;
 };
 
