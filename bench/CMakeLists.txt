@@ -1,0 +1,33 @@
+# Benchmarks of issue 5 (see README.md here). Built only with -DETOPT_BUILD_BENCH=ON.
+#   bench_driver           Google Benchmark cases: the Driver on W1..W4, baseline B
+#   bench_run              one whole run of one workload per process (peak RSS, long rows)
+#   bench_check_baseline   baseline B gives the driver's broadcast sequence
+# Always optimised: a Debug benchmark measures nothing useful.
+find_package(benchmark REQUIRED)
+
+if(CMAKE_BUILD_TYPE AND NOT CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+  message(WARNING "bench/: CMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}; the benchmarks add -O2 anyway, "
+                  "but configure a Release build for numbers worth reporting")
+endif()
+
+function(etopt_bench_executable name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE etopt::etopt etopt_warnings)
+  target_compile_options(${name} PRIVATE -O2)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endfunction()
+
+etopt_bench_executable(bench_driver bench_driver.cpp)
+target_link_libraries(bench_driver PRIVATE benchmark::benchmark)
+etopt_bench_executable(bench_run bench_run.cpp)
+etopt_bench_executable(bench_check_baseline check_baseline.cpp)
+
+# ctest: every benchmark case once at a tiny size (so none rots), and B == driver.
+enable_testing()
+add_test(NAME bench_smoke COMMAND bench_driver --tiny --benchmark_min_time=0)
+add_test(NAME bench_baseline_matches_driver COMMAND bench_check_baseline)
+add_test(NAME bench_run_smoke COMMAND bench_run W3 --n 50 --physical exact)
+set_tests_properties(bench_smoke bench_baseline_matches_driver bench_run_smoke
+                     PROPERTIES LABELS bench TIMEOUT 300)
+set_tests_properties(bench_baseline_matches_driver PROPERTIES
+                     PASS_REGULAR_EXPRESSION "baseline B matches the driver")

@@ -1,0 +1,158 @@
+// bench/bench_driver.cpp - Google Benchmark cases of issue 5: the etopt Driver on W1..W4 with
+// the physical layer off, on through odeint, and on through the exact linear path; baseline B
+// on W1, W2 and W3 (bench/README.md has the results and the commands).
+//
+// Each iteration builds a fresh Driver from a workload generated once (not timed), runs it
+// to t_end sampling every agent at t = 0 and t = t_end (so no plant is left un-advanced),
+// and times run() alone (manual timing). Counters:
+//   broadcasts        per run (real + virtual agents, init included)
+//   broadcasts_per_s  Counter(kIsRate): broadcasts per second of wall time
+//   s_per_broadcast   Counter(kIsRate | kInvert): wall time per broadcast
+//   min_agent_bcasts  smallest per-agent broadcast count (W3 must have >= 100)
+//
+//   bench_driver [--tiny] [google benchmark flags]
+// --tiny registers every case at a tiny size with one iteration (the bench_smoke ctest).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "baseline_b.hpp"
+#include "bench_common.hpp"
+#include "workloads.hpp"
+
+namespace {
+
+using namespace etopt_bench;
+
+struct Case {
+  std::string workload;
+  Index n = 0;
+  Physical physical = Physical::off;
+  double t_end = 0.0;  ///< 0: the workload's own
+};
+
+const Workload& cached(const Case& c) {
+  static std::map<std::string, std::unique_ptr<Workload>> cache;
+  const std::string key = c.workload + "/" + std::to_string(c.n) + "/" + to_string(c.physical) +
+                          "/" + std::to_string(c.t_end);
+  auto& slot = cache[key];
+  if (!slot) slot = std::make_unique<Workload>(make_workload(c.workload, c.n, c.physical, c.t_end));
+  return *slot;
+}
+
+void set_counters(benchmark::State& state, std::size_t broadcasts, std::size_t least) {
+  const double total = static_cast<double>(broadcasts) * static_cast<double>(state.iterations());
+  state.counters["broadcasts"] = static_cast<double>(broadcasts);
+  state.counters["broadcasts_per_s"] = benchmark::Counter(total, benchmark::Counter::kIsRate);
+  state.counters["s_per_broadcast"] =
+      benchmark::Counter(total, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["min_agent_bcasts"] = static_cast<double>(least);
+}
+
+void run_driver(benchmark::State& state, Case c) {
+  const Workload& w = cached(c);
+  std::size_t broadcasts = 0, least = 0;
+  for (auto _ : state) {
+    auto driver = w.make_driver();
+    SamplingObserver obs;
+    const auto start = std::chrono::steady_clock::now();
+    driver->run(w.t_end, w.t_end, obs);
+    state.SetIterationTime(seconds_since(start));
+    benchmark::DoNotOptimize(obs.checksum);
+    broadcasts = driver->broadcasts_total();
+    least = min_agent_broadcasts(*driver);
+  }
+  set_counters(state, broadcasts, least);
+  state.counters["n"] = static_cast<double>(w.n());
+}
+
+void run_baseline(benchmark::State& state, Case c) {
+  const Workload& w = cached(c);
+  BaselineB<Plant>::Options o;
+  o.physical = c.physical != Physical::off;
+  o.integrator = w.options.integrator;
+  o.event_tol = w.options.event_tol;
+  std::size_t broadcasts = 0;
+  for (auto _ : state) {
+    BaselineB<Plant> b(w.problem, w.graph, w.trigger, w.agents, o);
+    const auto start = std::chrono::steady_clock::now();
+    b.run(w.t_end, [](const etopt::Broadcast&) {});
+    state.SetIterationTime(seconds_since(start));
+    benchmark::DoNotOptimize(b.state().data());
+    broadcasts = b.broadcasts_total();
+  }
+  set_counters(state, broadcasts, 0);
+  state.counters["n"] = static_cast<double>(w.n());
+}
+
+std::string name_of(const std::string& impl, const Case& c) {
+  std::string s = impl + "/" + c.workload;
+  if (c.workload == "W3" || c.workload == "W4") s += "/n:" + std::to_string(c.n);
+  s += std::string("/physical:") + to_string(c.physical);
+  if (c.t_end > 0) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "/t_end:%g", c.t_end);
+    s += buf;
+  }
+  return s;
+}
+
+void add(const std::string& impl, const Case& c, bool tiny) {
+  auto* b = impl == "B" ? benchmark::RegisterBenchmark(name_of(impl, c).c_str(), run_baseline, c)
+                        : benchmark::RegisterBenchmark(name_of(impl, c).c_str(), run_driver, c);
+  b->UseManualTime()->Unit(benchmark::kMillisecond);
+  if (tiny) b->Iterations(1);
+}
+
+void register_all(bool tiny) {
+  const Physical all[] = {Physical::off, Physical::odeint, Physical::exact};
+  // W1, W2: full size.
+  for (const char* w : {"W1", "W2"})
+    for (Physical p : all)
+      add("etopt", {w, 0, p, tiny ? 0.2 : 0.0}, tiny);
+  // W3: n = 1e3, 1e4, 1e5, full horizon (>= 100 broadcasts per agent).
+  for (Index n : tiny ? std::vector<Index>{20} : std::vector<Index>{1000, 10000, 100000})
+    for (Physical p : all)
+      add("etopt", {"W3", n, p, tiny ? 0.3 : 0.0}, tiny);
+  // W4: n = 100, 1000, 10000 over t_end = 1.
+  for (Index n : tiny ? std::vector<Index>{10} : std::vector<Index>{100, 1000, 10000})
+    for (Physical p : all)
+      add("etopt", {"W4", n, p, tiny ? 0.05 : 0.0}, tiny);
+  // Baseline B (physical on = the monolithic odeint system) and, for the short W3 horizons B
+  // can afford, the driver on the same horizon so that ratios come from one run.
+  for (const char* w : {"W1", "W2"})
+    for (Physical p : {Physical::off, Physical::odeint})
+      add("B", {w, 0, p, tiny ? 0.2 : 0.0}, tiny);
+  const double short_t = tiny ? 0.1 : 0.25;
+  for (Index n : tiny ? std::vector<Index>{20} : std::vector<Index>{1000, 10000})
+    for (Physical p : {Physical::off, Physical::odeint}) {
+      add("B", {"W3", n, p, short_t}, tiny);
+      add("etopt", {"W3", n, p, short_t}, tiny);
+      if (p == Physical::odeint) add("etopt", {"W3", n, Physical::exact, short_t}, tiny);
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool tiny = false;
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--tiny") == 0)
+      tiny = true;
+    else
+      args.push_back(argv[i]);
+  }
+  int count = static_cast<int>(args.size());
+  register_all(tiny);
+  benchmark::Initialize(&count, args.data());
+  if (benchmark::ReportUnrecognizedArguments(count, args.data())) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,135 @@
+// bench/bench_run.cpp - one whole run of one workload in its own process, for the rows of
+// bench/README.md that need a process of their own (peak RSS) or are too long to repeat
+// inside Google Benchmark:
+//
+//   bench_run WORKLOAD [--n N] [--physical off|odeint|exact] [--t-end T] [--baseline]
+//             [--uniform-gamma] [--r-min-ratio R] [--no-sample]
+//
+// Prints one line of key=value pairs: setup (generation + Driver construction) and run wall
+// times, broadcasts, broadcasts per second and seconds per broadcast of run(), the smallest
+// per-agent broadcast count, and the peak RSS (getrusage) after setup and after the run, in
+// KiB and in bytes per agent. The model is moved into the Driver (no second copy).
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "baseline_b.hpp"
+#include "bench_common.hpp"
+#include "workloads.hpp"
+
+using namespace etopt_bench;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr,
+                 "usage: %s W1|W2|W3|W4 [--n N] [--physical off|odeint|exact] [--t-end T] "
+                 "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample]\n",
+                 argv[0]);
+    return 2;
+  }
+  const std::string name = argv[1];
+  Index n = 1000;
+  Physical physical = Physical::off;
+  double t_end = 0.0;
+  double r_min_ratio = 0.1;
+  bool baseline = false, uniform = false, sample = true;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--n") {
+      n = std::atol(value().c_str());
+    } else if (a == "--physical") {
+      const std::string p = value();
+      if (p == "off")
+        physical = Physical::off;
+      else if (p == "odeint")
+        physical = Physical::odeint;
+      else if (p == "exact")
+        physical = Physical::exact;
+      else {
+        std::fprintf(stderr, "--physical %s: expected off, odeint or exact\n", p.c_str());
+        return 2;
+      }
+    } else if (a == "--t-end") {
+      t_end = std::atof(value().c_str());
+    } else if (a == "--baseline") {
+      baseline = true;
+    } else if (a == "--r-min-ratio") {
+      r_min_ratio = std::atof(value().c_str());
+    } else if (a == "--uniform-gamma") {
+      uniform = true;
+    } else if (a == "--no-sample") {
+      sample = false;
+    } else {
+      std::fprintf(stderr, "unknown argument %s\n", a.c_str());
+      return 2;
+    }
+  }
+  const long rss_start = peak_rss_kib();
+  const auto t0 = std::chrono::steady_clock::now();
+  Workload w = [&] {
+    if (name == "W3") {
+      W3Options o;
+      o.n = n;
+      o.physical = physical;
+      o.t_end = t_end;
+      o.uniform_gamma = uniform;
+      o.r_min_ratio = r_min_ratio;
+      return w3(o);
+    }
+    return make_workload(name, n, physical, t_end);
+  }();
+  const double gen_s = seconds_since(t0);
+  const Index agents = w.n();
+  const double horizon = w.t_end;
+  std::size_t broadcasts = 0, least = 0;
+  BroadcastStats stats;
+  double setup_s = 0.0, run_s = 0.0;
+  long rss_setup = 0;
+  if (baseline) {
+    BaselineB<Plant>::Options o;
+    o.physical = physical != Physical::off;
+    o.integrator = w.options.integrator;
+    o.event_tol = w.options.event_tol;
+    BaselineB<Plant> b(w.problem, w.graph, w.trigger, w.agents, o);
+    setup_s = seconds_since(t0);
+    rss_setup = peak_rss_kib();
+    const auto t1 = std::chrono::steady_clock::now();
+    b.run(horizon, [&](const etopt::Broadcast& x) { stats(x); });
+    run_s = seconds_since(t1);
+    broadcasts = b.broadcasts_total();
+  } else {
+    auto driver = std::move(w).into_driver();
+    setup_s = seconds_since(t0);
+    rss_setup = peak_rss_kib();
+    StatsObserver obs;
+    const auto t1 = std::chrono::steady_clock::now();
+    driver->run(horizon, sample ? horizon : 0.0, obs);
+    run_s = seconds_since(t1);
+    broadcasts = driver->broadcasts_total();
+    least = min_agent_broadcasts(*driver);
+    stats = obs.stats;
+  }
+  const long rss_end = peak_rss_kib();
+  std::printf(
+      "workload=%s impl=%s n=%ld physical=%s t_end=%.6g broadcasts=%zu min_agent_bcasts=%zu "
+      "generate_s=%.4f setup_s=%.4f run_s=%.4f broadcasts_per_s=%.4g s_per_broadcast=%.4g "
+      "peak_rss_start_kib=%ld peak_rss_setup_kib=%ld peak_rss_kib=%ld rss_per_agent_b=%.0f "
+      "instants=%zu sync_share=%.3f mean_per_instant=%.2f largest_instant=%zu deepest_round=%d\n",
+      name.c_str(), baseline ? "B" : "etopt", static_cast<long>(agents), to_string(physical),
+      horizon, broadcasts, least, gen_s, setup_s, run_s, static_cast<double>(broadcasts) / run_s,
+      run_s / static_cast<double>(broadcasts), rss_start, rss_setup, rss_end,
+      1024.0 * static_cast<double>(rss_end) / static_cast<double>(agents), stats.instants,
+      static_cast<double>(stats.sync) / static_cast<double>(stats.total),
+      static_cast<double>(stats.total) / static_cast<double>(stats.instants), stats.largest_instant,
+      stats.deepest_round);
+  return 0;
+}
