@@ -22,6 +22,7 @@
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -43,6 +44,9 @@ struct IntegratorSettings {
   double abs_tol = 1e-10;
   double max_dt = 0.0;       ///< 0: no limit
   bool exact_linear = true;  ///< linear plants: closed-form propagation between kinks
+  /// |x| above this is a divergence (numerical_failure); the Driver derives it from the
+  /// problem unless DriverOptions::state_bound is set.
+  double state_bound = std::numeric_limits<double>::infinity();
 };
 
 namespace detail {
@@ -65,11 +69,11 @@ class Agent {
   using ObserverType = Observer;
 
   Agent(std::string name, Plant plant, Observer observer, double x0)
-      : name_(std::move(name)),
+      : line_(x0),
+        state_{x0, 0.0, 0.0, x0},
         plant_(std::move(plant)),
         observer_(std::move(observer)),
-        line_(x0),
-        state_{x0, 0.0, 0.0, x0} {
+        name_(std::move(name)) {
     if (!std::isfinite(x0))
       throw invalid_model(name_ + ": initial state x0 = " + std::to_string(x0) + " is not finite");
   }
@@ -257,6 +261,16 @@ class Agent {
            << "); likely cause: eps too small for the step size, or an unstable plant";
         throw numerical_failure(os.str(), name_, t);
       }
+    if (std::abs(s[0]) > settings_.state_bound) {
+      std::ostringstream os;
+      os.precision(17);
+      os << name_ << ": the plant state x = " << s[0] << " at t = " << t
+         << " exceeds the divergence bound " << settings_.state_bound
+         << "; likely cause: the observer cannot keep this plant tracking y (eps too large, or "
+            "the uncertainty too large for the nominal model), or y itself diverges (gamma too "
+            "large for the costs' curvature)";
+      throw numerical_failure(os.str(), name_, t);
+    }
   }
 
   // Hot members first (the optimisation layer touches only these); the steppers live on

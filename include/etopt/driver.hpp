@@ -63,6 +63,12 @@ struct DriverOptions {
   IntegratorSettings integrator;      ///< the physical layer's tolerances
   double event_tol = 1e-12;           ///< trigger instants are located to this many seconds
   bool predict_roots = true;          ///< false: bracket by marching only (pure bisection)
+  /// |y|, |x| above this end the run as a divergence. 0: 1e6 (1 + max|x*| + max|x0|).
+  double state_bound = 0.0;
+  /// More broadcasts of one agent than this per unit time end the run (a Zeno symptom, e.g.
+  /// under the absolute / mixed rules). 0: automatic (max(1e4, 100 / min r_min, 4 / period));
+  /// negative: no limit.
+  double max_broadcast_rate = 0.0;
   int threads = 1;                    ///< physical layer on this many threads (same results)
   std::size_t kink_budget = 1 << 16;  ///< queued plant kinks before a forced catch-up
 };
@@ -525,8 +531,71 @@ class Driver {
     }
   }
   double broadcast(Index a, double t) {
-    return a < n() ? agents_[static_cast<std::size_t>(a)].broadcast(t)
-                   : virt_[static_cast<std::size_t>(a - n())].broadcast(t);
+    const double v = a < n() ? agents_[static_cast<std::size_t>(a)].broadcast(t)
+                             : virt_[static_cast<std::size_t>(a - n())].broadcast(t);
+    check_broadcast(a, t, v);
+    return v;
+  }
+  /// Divergence and Zeno guards (never a hang, never a silent NaN).
+  void check_broadcast(Index a, double t, double v) {
+    const double bound = a < n() ? state_bound_ : mu_bound_;
+    if (!(std::abs(v) <= bound)) {
+      std::ostringstream os;
+      os.precision(17);
+      os << name_of(a) << ": the optimisation layer diverges: " << (a < n() ? "y" : "mu") << " = "
+         << v << " at t = " << t << " exceeds the bound " << bound
+         << "; likely cause: gamma too large "
+         << "for the costs' curvature (gamma (M_hi + 1) must stay well below 2; M_hi = "
+         << problem_.M_hi() << "), or a trigger / kappa above its admissible bound";
+      throw numerical_failure(os.str(), name_of(a), t);
+    }
+    if (rate_limit_ <= 0) return;
+    auto& w = rate_window_[static_cast<std::size_t>(a)];
+    if (t - w.start >= 1.0) w = {std::floor(t), 0};
+    if (static_cast<double>(++w.count) > rate_limit_) {
+      std::ostringstream os;
+      os.precision(17);
+      os << name_of(a) << ": " << w.count << " broadcasts within one unit of time before t = " << t
+         << " exceed max_broadcast_rate = " << rate_limit_
+         << "; likely cause: Zeno behaviour of the " << to_string(trigger_.rule())
+         << " rule (an absolute / mixed threshold too small, or r_min too small); raise the "
+            "threshold, or max_broadcast_rate if this is intended";
+      throw numerical_failure(os.str(), name_of(a), t);
+    }
+  }
+  void derive_limits() {
+    const Index nn = n();
+    state_bound_ = options_.state_bound;
+    mu_bound_ = options_.state_bound;
+    if (!(state_bound_ > 0)) {
+      double scale = 1.0, mu_scale = 1.0;
+      try {
+        const auto& opt = optimum();
+        for (Index i = 0; i < nn; ++i)
+          scale = std::max(scale, 1.0 + std::abs(opt.x[i]));
+        for (Index l = 0; l < m(); ++l)
+          mu_scale = std::max(mu_scale, 1.0 + std::abs(opt.mu[l]));
+      } catch (const numerical_failure&) {
+      }
+      double x0 = 0.0;
+      for (const auto& a : agents_)
+        x0 = std::max(x0, std::abs(a.y(0.0)));
+      state_bound_ = 1e6 * (scale + x0);
+      mu_bound_ = 1e6 * (mu_scale + scale + x0);
+    }
+    rate_limit_ = options_.max_broadcast_rate;
+    if (rate_limit_ == 0.0) {
+      rate_limit_ = 1e4;
+      if (trigger_.uses_threshold_family()) {
+        double rmin = std::numeric_limits<double>::infinity();
+        for (Index a = 0; a < nn + m(); ++a)
+          rmin = std::min(rmin, trigger_.r_min(a));
+        rate_limit_ = std::max(rate_limit_, 100.0 / rmin);
+      }
+      if (trigger_.rule() == TriggerRule::periodic)
+        rate_limit_ = std::max(rate_limit_, 4.0 / trigger_.params().period);
+    }
+    rate_window_.assign(static_cast<std::size_t>(nn + m()), {0.0, 0});
   }
   void update_residual(Index l, double delta) {
     auto& count = resid_updates_[static_cast<std::size_t>(l)];
@@ -670,9 +739,13 @@ class Driver {
         rmin = std::min(rmin, trigger_.r_min(a));
       march_step_ = std::max(options_.event_tol, 0.25 * rmin);
     }
-    if (options_.physical)
+    derive_limits();
+    if (options_.physical) {
+      IntegratorSettings settings = options_.integrator;
+      settings.state_bound = state_bound_;
       for (auto& a : agents_)
-        a.enable_physical(options_.integrator, 0.0);
+        a.enable_physical(settings, 0.0);
+    }
     broadcast_all(0.0, BroadcastCause::init, obs);
     if (trigger_.rule() == TriggerRule::periodic) period_index_ = 0;
     schedule_after_global(0.0);
@@ -1029,6 +1102,7 @@ class Driver {
         if (options_.physical)
           cz_[static_cast<std::size_t>(nn + mm) + 3 * ii] = agents_[ii].state()[0];
       }
+      derive_limits();
       continuous_broadcast_all(0.0, BroadcastCause::init, obs);
     }
     double dt0 = 1e-3;
@@ -1148,6 +1222,15 @@ class Driver {
 
   std::vector<double> cz_;
   std::size_t continuous_rhs_ = 0;
+
+  struct RateWindow {
+    double start;
+    std::size_t count;
+  };
+  double state_bound_ = std::numeric_limits<double>::infinity();
+  double mu_bound_ = std::numeric_limits<double>::infinity();
+  double rate_limit_ = -1.0;
+  std::vector<RateWindow> rate_window_;
 
   std::unique_ptr<detail::ThreadPool> pool_;
   std::vector<Index> traced_, phys_dirty_, work_;
