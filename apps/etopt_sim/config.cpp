@@ -739,7 +739,8 @@ void Reader::read_scenario(const Node* node) {
     const Node& at = im.need("at", "a time > 0 (seconds)");
     sc.at = positive(at, im.name("at"), "a time > 0 (seconds)");
     sc.loc = at.loc;
-    sc.label = at.loc.text() + ": " + where + " (t = " + fmt(sc.at) + ")";
+    sc.name = where + " (t = " + fmt(sc.at) + ")";
+    sc.label = at.loc.text() + ": " + sc.name;
     const int kinds =
         (im.get("rhs") ? 1 : 0) + (im.get("cost") ? 1 : 0) + (im.get("disconnect") ? 1 : 0);
     if (kinds != 1)

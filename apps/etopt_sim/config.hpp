@@ -76,6 +76,7 @@ struct ScenarioSpec {
   CostSpec cost;  ///< the complete new cost (earlier changes of the same agent applied)
   std::vector<int> agents;
   std::string label;  ///< "FILE:LINE:COL: scenario[k] (t = at)"
+  std::string name;   ///< "scenario[k] (t = at)"
 };
 
 /// A per-agent-or-constraint trigger value: explicit (with its location) or auto.

@@ -50,7 +50,7 @@ etopt::Cost make_cost(const CostSpec& c) {
 
 /// Samples f'' of an expression cost against its stated bounds (the library's check, run on
 /// one agent so that the message points at that agent's curvature).
-void check_curvature(const Spec& spec, const CostSpec& c, const std::string& id,
+void check_curvature(const Spec& spec, const CostSpec& c, const Loc& loc, const std::string& id,
                      const std::string& where) {
   if (c.quadratic) return;
   etopt::SparseMatrix C(1, 1);
@@ -64,10 +64,9 @@ void check_curvature(const Spec& spec, const CostSpec& c, const std::string& id,
   } catch (const etopt::invalid_model& e) {
     std::string msg = e.what();
     if (msg.rfind(id + ": ", 0) == 0) msg = msg.substr(id.size() + 2);
-    throw InputError(c.curvature_loc,
-                     where + ": " + msg + " (f'' sampled on problem.curvature_sample = [" +
-                         fmt(spec.curvature_sample_lo) + ", " + fmt(spec.curvature_sample_hi) +
-                         "]); expected bounds that hold there");
+    throw InputError(loc, where + ": " + msg + " (f'' sampled on problem.curvature_sample = [" +
+                              fmt(spec.curvature_sample_lo) + ", " + fmt(spec.curvature_sample_hi) +
+                              "]); expected bounds that hold there");
   }
 }
 
@@ -79,7 +78,7 @@ struct Model {
   double gamma_bound = 0.0, kappa_bound = 0.0;
   int rank = 0;
   int linear_plants = 0;  ///< plants recognised as exactly linear
-  double rho = 0.0, M_lo = 0.0, M_hi = 0.0;
+  double rho = 0.0, normalisation = 1.0, M_lo = 0.0, M_hi = 0.0;
   std::vector<std::string> warnings;  ///< spec warnings + driver warnings
 };
 
@@ -96,7 +95,7 @@ Model build(const Spec& spec) {
   std::vector<etopt::Cost> costs;
   for (int i = 0; i < n; ++i) {
     const auto& c = spec.costs[static_cast<std::size_t>(i)];
-    check_curvature(spec, c, ids[static_cast<std::size_t>(i)],
+    check_curvature(spec, c, c.curvature_loc, ids[static_cast<std::size_t>(i)],
                     "problem.costs." + ids[static_cast<std::size_t>(i)]);
     costs.push_back(make_cost(c));
   }
@@ -159,6 +158,7 @@ Model build(const Spec& spec) {
   }
   model.rank = static_cast<int>(problem->rank());
   model.rho = problem->rho_CtC();
+  model.normalisation = problem->normalisation();
   model.M_lo = problem->M_lo();
   model.M_hi = problem->M_hi();
 
@@ -247,7 +247,8 @@ Model build(const Spec& spec) {
         change = etopt::ScenarioChange::rhs_scale(sc.at, sc.index, sc.value);
         break;
       case ScenarioSpec::Kind::cost:
-        check_curvature(spec, sc.cost, ids[static_cast<std::size_t>(sc.index)], sc.label);
+        check_curvature(spec, sc.cost, sc.cost.loc, ids[static_cast<std::size_t>(sc.index)],
+                        sc.name + ": the new cost of " + ids[static_cast<std::size_t>(sc.index)]);
         change = etopt::ScenarioChange::cost_change(sc.at, sc.index, make_cost(sc.cost));
         break;
       case ScenarioSpec::Kind::disconnect: {
@@ -485,8 +486,8 @@ void validate(const Spec& spec, std::ostream& out) {
   out << "n = " << spec.n() << " agents, m = " << spec.m()
       << " constraints, rank(C) = " << model.rank
       << (model.rank < spec.m() ? " (rank-deficient)" : "") << "\n";
-  out << "rho(C^T C) = " << fmt(model.rho)
-      << " (C and d are divided by sqrt(rho) = " << fmt(std::sqrt(model.rho)) << ")\n";
+  out << "rho(C^T C) = " << fmt(model.rho) << " (C and d are divided by "
+      << fmt(model.normalisation) << ")\n";
   out << "cost_scale = " << fmt(spec.sim.cost_scale) << ": M_lo = " << fmt(model.M_lo)
       << ", M_hi = " << fmt(model.M_hi) << "\n";
   out << "admissible gamma bound = " << fmt(model.gamma_bound)
