@@ -324,6 +324,87 @@ TEST(Example1, ValidatePrintsTheDerivedQuantitiesAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(Example1, DisconnectedAgentLeavesTheProblem) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  const Result r = run({ex1, "--out", out.string(), "-q", "--set", "simulation.t_end=60", "--set",
+                        "scenario=[{at: 10, disconnect: [x22]}]"},
+                       dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json s = summary(out);
+  // Without x22 the rows force x21 = 1, x12 = 1 and x11 = 0.
+  EXPECT_NEAR(s["optimum"]["x11"].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(s["optimum"]["x12"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(s["optimum"]["x21"].get<double>(), 1.0, 1e-12);
+  EXPECT_TRUE(s["optimum"]["x22"].is_null());
+  EXPECT_FALSE(s["final"]["x22"]["active"].get<bool>());
+  EXPECT_LT(s["max_abs_y_error"].get<double>(), 1e-2);
+  // x22 broadcasts no more after t = 10.
+  for (const auto& l : lines(out / "events.csv")) {
+    const auto f = split(l, ',');
+    if (f.size() == 4 && f[1] == "x22") {
+      EXPECT_LE(std::stod(f[0]), 10.0) << l;
+    }
+  }
+}
+
+// ---- expression costs, nonlinear plants, every rule
+// ----------------------------------------------
+
+const std::string smooth = (source_dir / "smooth" / "config.yaml").string();
+
+/// Independent optimum of the smooth fixture after its changes (k = 2, sum = 1.5).
+std::vector<double> smooth_optimum() {
+  auto za = [](double lambda) {  // 0.04 z^3 + 4 z = lambda, increasing in z
+    double lo = -100, hi = 100;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (0.04 * mid * mid * mid + 4 * mid < lambda ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  auto total = [&](double lambda) { return za(lambda) + (lambda + 1) / 3 + lambda / 4; };
+  double lo = -100, hi = 100;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (total(mid) < 1.5 ? lo : hi) = mid;
+  }
+  const double lambda = 0.5 * (lo + hi);
+  return {za(lambda), (lambda + 1) / 3, lambda / 4};
+}
+
+TEST(SmoothCost, ParamChangeAndRhsScaleReachTheNewOptimum) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  const Result r = run({smooth, "--out", out.string(), "-q"}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json s = summary(out);
+  const auto want = smooth_optimum();
+  const std::vector<std::string> ids = {"a", "b", "c"};
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    EXPECT_NEAR(s["optimum"][ids[i]].get<double>(), want[i], 1e-9) << ids[i];
+  EXPECT_LT(s["max_abs_y_error"].get<double>(), 1e-2);
+  EXPECT_LT(s["max_abs_x_error"].get<double>(), 1e-2);
+  ASSERT_EQ(s["scenario_errors"].size(), 2u);
+  EXPECT_EQ(s["linear_plants"], 2);  // a has sin(x) and a disturbance
+}
+
+TEST(SmoothCost, EveryTriggerRuleRuns) {
+  for (const char* rule :
+       {"decentralized", "centralized", "continuous", "periodic", "absolute", "mixed"}) {
+    const auto dir = scratch(std::string(".") + rule);
+    const auto out = dir / "out";
+    const Result r = run({smooth, "--out", out.string(), "-q", "--set",
+                          std::string("simulation.trigger.rule=") + rule, "--set",
+                          "simulation.trigger.threshold=0.001", "--set", "scenario=[]"},
+                         dir);
+    ASSERT_EQ(r.code, 0) << rule << ": " << r.err;
+    const Json s = summary(out);
+    EXPECT_EQ(s["rule"], rule);
+    EXPECT_LT(s["max_abs_y_error"].get<double>(), 1e-2) << rule;
+  }
+}
+
 // ---- outputs --------------------------------------------------------------------------------
 
 TEST(Outputs, CsvColumnsAreExactlyAsConfigMd) {
