@@ -866,6 +866,11 @@ class Driver {
                                   : virt_[static_cast<std::size_t>(a - nn)].tilde();
         const double v = broadcast(a, T);
         delta_[static_cast<std::size_t>(a)] = v - old;
+        // Residuals follow each broadcast at once: an exact recompute in update_residual reads
+        // every member's y~, so it must not see values whose deltas are still to be added.
+        if (a < nn && v != old)
+          for (const auto& e : cols_[static_cast<std::size_t>(a)])
+            update_residual(e.index, e.coef * (v - old));
         fired_[static_cast<std::size_t>(a)] = instant_id_;
         touch(a);
         obs.on_broadcast(Broadcast{T, a, a >= nn, cause_[static_cast<std::size_t>(a)], v, round});
@@ -879,7 +884,6 @@ class Driver {
         if (a < nn) {
           mark(dirty_, a);
           for (const auto& e : cols_[static_cast<std::size_t>(a)]) {
-            update_residual(e.index, e.coef * d);
             mark(dirty_, nn + e.index);
             if (augmented())
               for (const auto& f : rows_[static_cast<std::size_t>(e.index)])
