@@ -205,7 +205,7 @@ double constant(const Node& v, const std::string& name, const Params& params,
 
 class Reader {
  public:
-  Reader(Spec& spec) : s_(spec) {}
+  explicit Reader(Spec& spec) : s_(spec) {}
 
   void read(const Node& root, const std::string& out_dir);
 
@@ -263,6 +263,8 @@ void Reader::read(const Node& root, const std::string& out_dir) {
     s_.seed = std::strtoull(seed->scalar.c_str(), nullptr, 10);
     if (errno == ERANGE) bad(*seed, "seed", "an integer in [0, 2^64)");
   }
+  // Order: physical (simulation) decides whether plants are required; the trigger's maps name
+  // agents and constraints, so it is read after the network and the problem.
   read_simulation(top);
   read_network(top.need("network", "a file name or an inline mapping"));
   read_problem(top.need("problem", "a file name or an inline mapping"));
