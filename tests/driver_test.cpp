@@ -1,0 +1,471 @@
+// Tests of etopt/driver.hpp, event semantics (ALGORITHM.md 4.1-4.3), on the optimisation layer
+// alone. Truth is independent of the driver: a reference model replays each recorded broadcast
+// log and recomputes every instant from the closed form (linear in t between events), the
+// cascade by its own fixed-point iteration; the paper's Claims 1 and 2; the IMPORTANT
+// consequence (uniform gamma = periodic sampling); the periodic and centralized rules against
+// their discrete-time recurrences / closed forms, and the continuous rule against the matrix
+// exponential of the linear primal-dual flow.
+#include "etopt/driver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <unsupported/Eigen/MatrixFunctions>
+#include <vector>
+
+#include "driver_util.hpp"
+#include "test_util.hpp"
+
+namespace {
+
+using etopt::Broadcast;
+using etopt::BroadcastCause;
+using etopt::Driver;
+using etopt::DriverOptions;
+using etopt::Index;
+using etopt::LinearPlant;
+using etopt::Trigger;
+using etopt::TriggerRule;
+using etopt_test::Recorder;
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v)
+    s += x + "\n";
+  return s;
+}
+
+etopt_test::RandomOptions mid_sized() {
+  etopt_test::RandomOptions o;
+  o.n_lo = 20;
+  o.n_hi = 30;
+  return o;
+}
+
+// ---- closed-form instants: the bisection agrees with the reference over > 1000 broadcasts ------
+
+struct ClosedFormCase {
+  bool predict_roots;
+  double event_tol;
+  TriggerRule rule;
+};
+
+class ClosedForm : public ::testing::TestWithParam<ClosedFormCase> {};
+
+TEST_P(ClosedForm, EveryInstantMatchesTheReferenceModel) {
+  const auto param = GetParam();
+  const auto r = etopt_test::random_instance(101, mid_sized());
+  const auto problem = r.problem();
+  const Index N = r.n + r.m;
+  // Small r_min: most instants are threshold broadcasts, still with some cascades.
+  auto tp =
+      etopt_test::heterogeneous(7, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()), 0.3, 0.9, 0.15);
+  tp.rule = param.rule;
+  tp.threshold = param.rule == TriggerRule::mixed ? 1e-3 : 0.0;
+  DriverOptions opt = etopt_test::optimisation_only(param.event_tol);
+  opt.predict_roots = param.predict_roots;
+  Driver<LinearPlant> driver(problem, r.graph, Trigger<double>(tp, N),
+                             etopt_test::plain_agents(r.x0), opt);
+  Recorder rec;
+  driver.run(3.0, 0.0, rec);
+  ASSERT_TRUE(etopt_test::log_invariant_errors(rec.broadcasts, N).empty())
+      << join(etopt_test::log_invariant_errors(rec.broadcasts, N));
+
+  etopt_test::Reference ref(problem, r.graph, tp, true, param.event_tol);
+  const auto rep = ref.replay(rec.broadcasts);
+  EXPECT_TRUE(rep.errors.empty()) << join(rep.errors);
+  EXPECT_GE(rep.threshold_checked, 2000u);
+  EXPECT_GE(rep.tight, rep.threshold_checked * 95 / 100) << "rounding slack rarely below event_tol";
+  EXPECT_GT(rep.sync, 0u);  // heterogeneous gamma: the sync rule acts
+  EXPECT_GE(rep.max_round, 2);
+  EXPECT_LT(rep.max_value_dev, 1e-12);
+  RecordProperty("broadcasts", static_cast<int>(rec.broadcasts.size()));
+  std::printf(
+      "  %zu broadcasts, %zu instants, %zu threshold checked (%zu tight), %zu sync, "
+      "%zu cascade threshold, max round %d, max |T - P| = %.3g\n",
+      rec.broadcasts.size(), rep.instants, rep.threshold_checked, rep.tight, rep.sync,
+      rep.cascade_threshold, rep.max_round, rep.max_dev);
+}
+
+INSTANTIATE_TEST_SUITE_P(Driver, ClosedForm,
+                         ::testing::Values(ClosedFormCase{true, 1e-12, TriggerRule::decentralized},
+                                           ClosedFormCase{false, 1e-12, TriggerRule::decentralized},
+                                           ClosedFormCase{true, 1e-9, TriggerRule::decentralized},
+                                           ClosedFormCase{false, 1e-9, TriggerRule::decentralized},
+                                           ClosedFormCase{true, 1e-12, TriggerRule::mixed}),
+                         [](const auto& info) {
+                           return std::string(info.param.predict_roots ? "predicted"
+                                                                       : "bisection") +
+                                  (info.param.event_tol < 1e-10 ? "_tol12_" : "_tol9_") +
+                                  etopt::to_string(info.param.rule);
+                         });
+
+// ---- Claim 1 ---------------------------------------------------------------------------------
+
+/// Every interval (t_k, t_{k+1}) of an agent whose next broadcast is a round-1 threshold and in
+/// which no G^a-neighbour broadcast: Claim 1 says t_{k+1} - t_k = gamma_a.
+struct Claim1Stats {
+  std::size_t intervals = 0;
+  double max_dev = 0.0;
+};
+Claim1Stats claim1(const std::vector<Broadcast>& log, const std::vector<std::vector<Index>>& nb,
+                   const std::vector<double>& gamma) {
+  Claim1Stats st;
+  const auto N = nb.size();
+  std::vector<double> last(N, -1.0), last_any_nb(N, -1.0);
+  for (const auto& b : log) {
+    const auto a = static_cast<std::size_t>(b.agent);
+    if (last[a] >= 0 && b.cause == BroadcastCause::threshold && b.round == 1 &&
+        last_any_nb[a] <= last[a]) {
+      ++st.intervals;
+      st.max_dev = std::max(st.max_dev, std::abs(b.t - last[a] - gamma[a]));
+    }
+    last[a] = b.t;
+    for (Index c : nb[a])
+      last_any_nb[static_cast<std::size_t>(c)] = b.t;
+  }
+  return st;
+}
+
+TEST(DriverClaim1, AnAgentHearingNothingRebroadcastsExactlyGammaLater) {
+  // Example 1 (cost_scale 0.04): x11 is fast (gamma = 0.2 b), everybody else slow
+  // (0.9 b) with r_min = 0.1 b < 0.2 b so nobody syncs to x11. Until a slow agent fires,
+  // x11 broadcasts at exactly k * gamma_x11.
+  const auto problem = etopt_test::example1_problem(0.04);
+  const double b = etopt::admissible_gamma(problem.M_lo(), problem.M_hi());
+  auto tp = Trigger<double>::automatic(TriggerRule::decentralized, 8, b, 0.1);
+  for (auto& g : tp.gamma)
+    g = 0.9 * b;
+  for (auto& r : tp.r_min)
+    r = 0.1 * b;
+  tp.gamma[0] = 0.2 * b;
+  tp.r_min[0] = 0.05 * b;
+  const double tol = 1e-12;
+  Driver<LinearPlant> driver(problem, etopt_test::example1_graph(), Trigger<double>(tp, 8),
+                             etopt_test::plain_agents(Eigen::Vector4d(0.1, 0.9, 0.4, 0.2)),
+                             etopt_test::optimisation_only(tol));
+  Recorder rec;
+  driver.run(0.85 * b, 0.0, rec);
+  std::vector<double> t0;
+  for (const auto& br : rec.broadcasts)
+    if (br.t > 0) {
+      EXPECT_EQ(br.agent, 0) << "only x11 may broadcast before 0.85 gamma_slow, got " << br.agent
+                             << " at " << br.t;
+      EXPECT_EQ(br.cause, BroadcastCause::threshold);
+      t0.push_back(br.t);
+    }
+  ASSERT_EQ(t0.size(), 4u);  // 0.2, 0.4, 0.6, 0.8 x b
+  for (std::size_t k = 0; k < t0.size(); ++k)
+    EXPECT_NEAR(t0[k], static_cast<double>(k + 1) * 0.2 * b, (k + 1) * tol);
+}
+
+TEST(DriverClaim1, HoldsOnEveryQuietIntervalOfARandomRun) {
+  const auto r = etopt_test::random_instance(202, mid_sized());
+  const Index N = r.n + r.m;
+  const auto tp =
+      etopt_test::heterogeneous(3, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()), 0.2, 0.9, 0.3);
+  const double tol = 1e-12;
+  Driver<LinearPlant> driver(r.problem(), r.graph, Trigger<double>(tp, N),
+                             etopt_test::plain_agents(r.x0), etopt_test::optimisation_only(tol));
+  Recorder rec;
+  driver.run(4.0, 0.0, rec);
+  const auto nb = etopt_test::augmented_neighbours(r.graph, r.C);
+  const auto st = claim1(rec.broadcasts, nb, tp.gamma);
+  EXPECT_GE(st.intervals, 100u);
+  EXPECT_LE(st.max_dev, tol) << "over " << st.intervals << " quiet intervals";
+}
+
+// ---- cascade semantics -------------------------------------------------------------------------
+
+TEST(DriverCascade, OneThresholdBroadcastSyncsTheChainAtTheSameInstant) {
+  // Path x0 - x1 - x2 - x3, rows x0 + x1 = 1, x1 + x2 = 1, x2 + x3 = 1 (virtual agents 4, 5, 6).
+  // x0 is fast (gamma_0 = 0.2 b); the others have gamma = 0.9 b and r_min = 0.8 b > gamma_0, so
+  // x0's threshold broadcast at gamma_0 makes its G^a-neighbours x1 and row 0 sync (round 2),
+  // then theirs: x2 and row 1 (round 3), then x3 and row 2 (round 4) - all at t = gamma_0.
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(3, 4);
+  C << 1, 1, 0, 0, 0, 1, 1, 0, 0, 0, 1, 1;
+  std::vector<double> a{0.5, 0.6, 0.7, 0.8}, bq{0.0, 0.0, 0.0, 0.0};
+  std::vector<etopt::Cost> costs;
+  for (double ai : a)
+    costs.push_back(etopt::Cost::quadratic(ai));
+  const etopt::Problem problem(costs, etopt::SparseMatrix(C.sparseView()), Eigen::Vector3d::Ones());
+  const etopt::Graph path(4, {{0, 1}, {1, 2}, {2, 3}});
+  const double b = etopt::admissible_gamma(problem.M_lo(), problem.M_hi());
+  auto tp = Trigger<double>::automatic(TriggerRule::decentralized, 7, b, 0.1);
+  for (auto& g : tp.gamma)
+    g = 0.9 * b;
+  for (auto& r : tp.r_min)
+    r = 0.8 * b;
+  tp.gamma[0] = 0.2 * b;
+  tp.r_min[0] = 0.1 * b;
+  const double tol = 1e-12;
+  Driver<LinearPlant> driver(problem, path, Trigger<double>(tp, 7),
+                             etopt_test::plain_agents(Eigen::Vector4d(0.9, -0.3, 0.4, 0.8)),
+                             etopt_test::optimisation_only(tol));
+  Recorder rec;
+  driver.run(0.3 * b, 0.0, rec);
+  std::vector<Broadcast> first;
+  for (const auto& br : rec.broadcasts)
+    if (br.t > 0) first.push_back(br);
+  struct E {
+    Index agent;
+    BroadcastCause cause;
+    int round;
+  };
+  const std::vector<E> expected{{0, BroadcastCause::threshold, 1}, {1, BroadcastCause::sync, 2},
+                                {4, BroadcastCause::sync, 2},      {2, BroadcastCause::sync, 3},
+                                {5, BroadcastCause::sync, 3},      {3, BroadcastCause::sync, 4},
+                                {6, BroadcastCause::sync, 4}};
+  ASSERT_EQ(first.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ(first[k].t, first[0].t) << "one instant";
+    EXPECT_EQ(first[k].agent, expected[k].agent) << k;
+    EXPECT_EQ(first[k].cause, expected[k].cause) << k;
+    EXPECT_EQ(first[k].round, expected[k].round) << k;
+    EXPECT_EQ(first[k].is_virtual, expected[k].agent >= 4);
+  }
+  EXPECT_NEAR(first[0].t, 0.2 * b, tol);
+  // The same run replayed by the reference model (including the later repetitions).
+  driver.run(3.0, 0.0, rec);
+  etopt_test::Reference ref(problem, path, tp, true, tol);
+  const auto rep = ref.replay(rec.broadcasts);
+  EXPECT_TRUE(rep.errors.empty()) << join(rep.errors);
+  EXPECT_GE(rep.max_round, 4);
+}
+
+// ---- Claim 2 -----------------------------------------------------------------------------------
+
+TEST(DriverClaim2, NoBroadcastBeforeMinRminAfterAnAllAgentBroadcast) {
+  // All-agent broadcasts: init at t = 0 and every scenario instant. After each, every e is 0, so
+  // the first broadcast is at t_a + min_a gamma_a (Claim 1) > t_a + min_a r_min_a (Claim 2).
+  const auto r = etopt_test::random_instance(303, mid_sized());
+  const Index N = r.n + r.m;
+  const auto tp =
+      etopt_test::heterogeneous(5, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()), 0.3, 0.9, 0.8);
+  const double tol = 1e-12;
+  Driver<LinearPlant> driver(r.problem(), r.graph, Trigger<double>(tp, N),
+                             etopt_test::plain_agents(r.x0), etopt_test::optimisation_only(tol));
+  driver.schedule(etopt::ScenarioChange::rhs_value(0.7, 0, r.d[0] + 0.5));
+  driver.schedule(etopt::ScenarioChange::rhs_scale(1.3, r.m - 1, 0.5));
+  driver.schedule(etopt::ScenarioChange::cost_change(1.9, 0, etopt::Cost::quadratic(0.6, 0.3)));
+  Recorder rec;
+  driver.run(2.5, 0.0, rec);
+  const double min_rmin = *std::min_element(tp.r_min.begin(), tp.r_min.end());
+  const double min_gamma = *std::min_element(tp.gamma.begin(), tp.gamma.end());
+  const auto instants = etopt_test::group_instants(rec.broadcasts);
+  int all_agent = 0;
+  for (std::size_t k = 0; k + 1 < instants.size(); ++k) {
+    const auto& in = instants[k];
+    if (in.rounds.size() != 1 || static_cast<Index>(in.rounds[0].size()) != N) continue;
+    const auto cause = in.rounds[0][0].cause;
+    if (cause != BroadcastCause::init && cause != BroadcastCause::scenario) continue;
+    ++all_agent;
+    const double next = instants[k + 1].t;
+    EXPECT_GE(next, in.t + min_rmin) << "Claim 2 after t = " << in.t;
+    EXPECT_NEAR(next, in.t + min_gamma, tol + 1e-15 * in.t) << "Claim 1 after t = " << in.t;
+  }
+  EXPECT_EQ(all_agent, 4);  // init + three scenario instants
+}
+
+// ---- uniform gamma is periodic sampling (the IMPORTANT consequence of 4.1) -------------------
+
+TEST(DriverUniformGamma, DecentralizedIsPeriodicSamplingWithPeriodGamma) {
+  const auto r = etopt_test::random_instance(404);
+  const Index N = r.n + r.m;
+  const double bound = etopt::admissible_gamma(r.M_lo(), r.M_hi());
+  const auto dec = Trigger<double>::automatic(TriggerRule::decentralized, N, bound, 0.1);
+  auto per = Trigger<double>::automatic(TriggerRule::periodic, N, bound, 0.1);
+  per.period = dec.gamma[0];
+  const double tol = 1e-12, t_end = 10.0;
+  Driver<LinearPlant> a(r.problem(), r.graph, Trigger<double>(dec, N),
+                        etopt_test::plain_agents(r.x0), etopt_test::optimisation_only(tol));
+  Driver<LinearPlant> p(r.problem(), r.graph, Trigger<double>(per, N),
+                        etopt_test::plain_agents(r.x0), etopt_test::optimisation_only(tol));
+  Recorder ra, rp;
+  ra.keep_samples = rp.keep_samples = true;
+  a.run(t_end, 0.25, ra);
+  p.run(t_end, 0.25, rp);
+  const auto ia = etopt_test::group_instants(ra.broadcasts);
+  const auto ip = etopt_test::group_instants(rp.broadcasts);
+  ASSERT_EQ(ia.size(), ip.size());
+  ASSERT_GT(ia.size(), 100u);
+  double max_dt = 0.0, max_dv = 0.0;
+  for (std::size_t k = 1; k < ia.size(); ++k) {
+    ASSERT_EQ(ia[k].rounds.size(), 1u) << "no cascade with uniform gamma, t = " << ia[k].t;
+    ASSERT_EQ(static_cast<Index>(ia[k].rounds[0].size()), N) << "all agents fire together";
+    ASSERT_EQ(static_cast<Index>(ip[k].rounds[0].size()), N);
+    max_dt = std::max(max_dt, std::abs(ia[k].t - ip[k].t) / static_cast<double>(k));
+    for (Index j = 0; j < N; ++j) {
+      EXPECT_EQ(ia[k].rounds[0][j].cause, BroadcastCause::threshold);
+      EXPECT_EQ(ip[k].rounds[0][j].cause, BroadcastCause::periodic);
+      max_dv = std::max(max_dv, std::abs(ia[k].rounds[0][j].value - ip[k].rounds[0][j].value));
+    }
+  }
+  EXPECT_LE(max_dt, tol) << "instant drift per period";
+  EXPECT_LT(max_dv, 1e-9);
+  ASSERT_EQ(ra.samples.size(), rp.samples.size());
+  for (std::size_t k = 0; k < ra.samples.size(); ++k)
+    for (Index i = 0; i < r.n; ++i) {
+      EXPECT_NEAR(ra.samples[k][i].y, rp.samples[k][i].y, 1e-9);
+    }
+}
+
+TEST(DriverHeterogeneousGamma, SyncFiresAndTheCascadeRuns) {
+  const auto r = etopt_test::random_instance(404);
+  const Index N = r.n + r.m;
+  const auto tp = etopt_test::heterogeneous(9, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()));
+  Driver<LinearPlant> d(r.problem(), r.graph, Trigger<double>(tp, N),
+                        etopt_test::plain_agents(r.x0), etopt_test::optimisation_only());
+  Recorder rec;
+  d.run(5.0, 0.0, rec);
+  std::size_t sync = 0, partial = 0;
+  int max_round = 0;
+  for (const auto& b : rec.broadcasts) {
+    sync += b.cause == BroadcastCause::sync;
+    max_round = std::max(max_round, b.round);
+  }
+  for (const auto& in : etopt_test::group_instants(rec.broadcasts)) {
+    std::size_t count = 0;
+    for (const auto& round : in.rounds)
+      count += round.size();
+    partial += static_cast<Index>(count) < N;
+  }
+  EXPECT_GT(sync, 0u);
+  EXPECT_GE(max_round, 2);
+  EXPECT_GT(partial, 0u) << "not every instant is an all-agent broadcast";
+  etopt_test::Reference ref(r.problem(), r.graph, tp, true, 1e-12);
+  const auto rep = ref.replay(rec.broadcasts);
+  EXPECT_TRUE(rep.errors.empty()) << join(rep.errors);
+}
+
+// ---- periodic, centralized and continuous rules against their own truths ------------------------
+
+/// Rates g(y~, mu~) and residuals C' y~ - d' computed here from dense data.
+void rates(const etopt::Problem& p, const Eigen::VectorXd& y, const Eigen::VectorXd& mu, bool aug,
+           Eigen::VectorXd& g, Eigen::VectorXd& res) {
+  const Eigen::MatrixXd C(p.C());
+  res = C * y - p.d();
+  g.resize(p.n());
+  for (Index i = 0; i < p.n(); ++i)
+    g[i] = -p.grad(i, y[i]);
+  if (aug) g -= C.transpose() * res;
+  g -= C.transpose() * mu;
+}
+
+TEST(DriverPeriodic, BroadcastValuesFollowTheSampledDataRecurrence) {
+  // y_{k+1} = y_k + T g(y_k, mu_k), mu_{k+1} = mu_k + T (C' y_k - d'), instants k T exactly.
+  const auto r = etopt_test::random_instance(505);
+  const auto problem = r.problem();
+  const Index N = r.n + r.m;
+  auto tp = Trigger<double>::automatic(TriggerRule::periodic, N, 0.05, 0.1);
+  tp.period = 0.03;
+  Driver<LinearPlant> d(problem, r.graph, Trigger<double>(tp, N), etopt_test::plain_agents(r.x0),
+                        etopt_test::optimisation_only());
+  Recorder rec;
+  d.run(6.0, 0.0, rec);
+  const auto inst = etopt_test::group_instants(rec.broadcasts);
+  ASSERT_EQ(inst.size(), 201u);  // t = 0, 0.03, ..., 6.0
+  Eigen::VectorXd y = r.x0, mu = Eigen::VectorXd::Zero(r.m), g, res;
+  double max_dev = 0.0;
+  for (std::size_t k = 0; k < inst.size(); ++k) {
+    EXPECT_NEAR(inst[k].t, 0.03 * static_cast<double>(k), 1e-12);
+    ASSERT_EQ(static_cast<Index>(inst[k].rounds[0].size()), N);
+    for (Index a = 0; a < N; ++a) {
+      const double v = a < r.n ? y[a] : mu[a - r.n];
+      max_dev = std::max(max_dev, std::abs(inst[k].rounds[0][a].value - v));
+      EXPECT_EQ(inst[k].rounds[0][a].cause,
+                k == 0 ? BroadcastCause::init : BroadcastCause::periodic);
+    }
+    rates(problem, y, mu, true, g, res);
+    y += tp.period * g;
+    mu += tp.period * res;
+  }
+  EXPECT_LT(max_dev, 1e-10);
+}
+
+TEST(DriverCentralized, InstantsFollowTheClosedFormOfTheorem31) {
+  // After a common broadcast at t every e is tau (g, r), so the rule fires at
+  // tau = sqrt(h / A): A = (2 + M_hi)/kappa |g|^2 + 3/(2 kappa) |r|^2,
+  // h = (1 - 2 kappa) |r|^2 + (M_lo - (5 + 3 M_hi) kappa / 2) |g|^2.
+  const auto r = etopt_test::random_instance(606);
+  const auto problem = r.problem();
+  const Index N = r.n + r.m;
+  const auto tp = Trigger<double>::automatic(TriggerRule::centralized, N, 0.05,
+                                             etopt::admissible_kappa(r.M_lo(), r.M_hi()));
+  const double tol = 1e-12;
+  Driver<LinearPlant> d(problem, r.graph, Trigger<double>(tp, N), etopt_test::plain_agents(r.x0),
+                        etopt_test::optimisation_only(tol));
+  Recorder rec;
+  d.run(5.0, 0.0, rec);
+  const auto inst = etopt_test::group_instants(rec.broadcasts);
+  ASSERT_GT(inst.size(), 20u);
+  const double k = tp.kappa, Ml = r.M_lo(), Mh = r.M_hi();
+  double max_dev = 0.0;
+  for (std::size_t q = 0; q + 1 < inst.size(); ++q) {
+    ASSERT_EQ(static_cast<Index>(inst[q].rounds[0].size()), N);
+    Eigen::VectorXd y(r.n), mu(r.m), g, res;
+    for (Index a = 0; a < N; ++a)
+      (a < r.n ? y[a] : mu[a - r.n]) = inst[q].rounds[0][a].value;
+    rates(problem, y, mu, true, g, res);
+    const double A = (2 + Mh) / k * g.squaredNorm() + 1.5 / k * res.squaredNorm();
+    const double h =
+        (1 - 2 * k) * res.squaredNorm() + (Ml - (5 + 3 * Mh) * k / 2) * g.squaredNorm();
+    ASSERT_GT(h, 0.0);
+    max_dev = std::max(max_dev, std::abs(inst[q + 1].t - (inst[q].t + std::sqrt(h / A))));
+    if (q > 0) {
+      EXPECT_EQ(inst[q].rounds[0][0].cause, BroadcastCause::central);
+    }
+  }
+  EXPECT_LE(max_dev, tol + 1e-14);
+}
+
+TEST(DriverContinuous, FollowsTheMatrixExponentialOfThePrimalDualFlow) {
+  // Quadratic costs: d/dt [y; mu] = J [y; mu] + c with J = [[-H - C'^T C', -C'^T], [C', 0]],
+  // c = [-q + C'^T d'; -d'] (s f'(y) = H y + q). Only init broadcasts are logged.
+  const auto r = etopt_test::random_instance(707);
+  const auto problem = r.problem();
+  const Index n = r.n, m = r.m, N = n + m;
+  const Eigen::MatrixXd C(problem.C());
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(N + 1, N + 1);
+  for (Index i = 0; i < n; ++i) {
+    M(i, i) = -2 * r.a[i];
+    M(i, N) = -r.b[i];
+  }
+  M.block(0, 0, n, n) -= C.transpose() * C;
+  M.block(0, n, n, m) = -C.transpose();
+  M.block(0, N, n, 1) += C.transpose() * problem.d();
+  M.block(n, 0, m, n) = C;
+  M.block(n, N, m, 1) = -problem.d();
+  DriverOptions opt = etopt_test::optimisation_only();
+  opt.integrator.rel_tol = 1e-10;
+  opt.integrator.abs_tol = 1e-12;
+  const auto tp = Trigger<double>::automatic(TriggerRule::continuous, N, 0.05, 0.1);
+  Driver<LinearPlant> d(problem, r.graph, Trigger<double>(tp, N), etopt_test::plain_agents(r.x0),
+                        opt);
+  Recorder rec;
+  rec.keep_samples = true;
+  d.run(8.0, 0.5, rec);
+  for (const auto& b : rec.broadcasts)
+    EXPECT_EQ(b.cause, BroadcastCause::init);
+  EXPECT_EQ(static_cast<Index>(rec.broadcasts.size()), N);
+  ASSERT_EQ(rec.sample_times.size(), 17u);
+  Eigen::VectorXd z0(N + 1);
+  z0 << r.x0, Eigen::VectorXd::Zero(m), 1.0;
+  double max_dev = 0.0;
+  for (std::size_t k = 0; k < rec.sample_times.size(); ++k) {
+    const Eigen::VectorXd z = (M * rec.sample_times[k]).exp() * z0;
+    for (Index i = 0; i < n; ++i) {
+      max_dev = std::max(max_dev, std::abs(rec.samples[k][i].y - z[i]));
+    }
+    for (Index l = 0; l < m; ++l) {
+      max_dev = std::max(max_dev, std::abs(rec.mus[k][l] - z[n + l]));
+    }
+  }
+  EXPECT_LT(max_dev, 1e-7);
+}
+
+}  // namespace
