@@ -1,0 +1,257 @@
+// Tests of etopt/driver.hpp with the physical layer (ALGORITHM.md section 5): the paper's
+// Example 1 with seeded random plant uncertainties (x -> y* up to O(eps), Theorem [thm.main]),
+// a nonlinear plant p(x) = -x - 0.5 sin x with quartic costs against an independent bisection
+// optimum, the one-way coupling of the layers, the observer-condition warnings at hand-computed
+// plants, thread-count independence, and non-finite states reported with agent and time.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "driver_util.hpp"
+#include "etopt/driver.hpp"
+#include "etopt/plant.hpp"
+#include "test_util.hpp"
+
+namespace {
+
+using etopt::Agent;
+using etopt::Driver;
+using etopt::FunctionPlant;
+using etopt::Index;
+using etopt::LadrcObserver;
+using etopt::LinearPlant;
+using etopt::Trigger;
+using etopt::TriggerRule;
+using etopt_test::Recorder;
+
+LadrcObserver<double> observer(double eps) {
+  LadrcObserver<double>::Params p;
+  p.eps = eps;
+  return LadrcObserver<double>(p);
+}
+
+/// Example 1's plants a = -2, -3, -4, -5, b = 2, 3, 4, 5 with uncertainties drawn from `seed`:
+/// da uniform in [-0.5, 0.5] |a|, db uniform in [-0.2, 0.2] b (as examples/resource_allocation).
+std::vector<Agent<LinearPlant>> example1_agents(std::uint64_t seed, double eps) {
+  std::mt19937_64 rng(seed);
+  const double a[] = {-2, -3, -4, -5}, b[] = {2, 3, 4, 5};
+  const char* names[] = {"x11", "x12", "x21", "x22"};
+  std::vector<Agent<LinearPlant>> agents;
+  for (int i = 0; i < 4; ++i) {
+    const double da = etopt_test::uniform(rng, -0.5, 0.5) * std::abs(a[i]);
+    const double db = etopt_test::uniform(rng, -0.2, 0.2) * b[i];
+    agents.emplace_back(names[i], LinearPlant(a[i], b[i], da, db), observer(eps), 0.0);
+  }
+  return agents;
+}
+
+struct Example1Run {
+  Eigen::Vector4d x, y;
+  std::vector<std::string> warnings;
+};
+Example1Run run_example1(std::uint64_t seed, double eps, double t_end, bool exact = true) {
+  const auto problem = etopt_test::example1_problem(0.04);
+  const auto tp = Trigger<double>::automatic(
+      TriggerRule::decentralized, 8, etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
+  etopt::DriverOptions opt;
+  opt.integrator.exact_linear = exact;
+  Driver<LinearPlant> d(problem, etopt_test::example1_graph(), Trigger<double>(tp, 8),
+                        example1_agents(seed, eps), opt);
+  Recorder rec;
+  d.run(t_end, 0.0, rec);
+  Example1Run out;
+  for (Index i = 0; i < 4; ++i) {
+    const auto s = d.sample(i, t_end);
+    out.x[i] = s.x;
+    out.y[i] = s.y;
+  }
+  out.warnings = rec.warnings;
+  return out;
+}
+
+TEST(DriverPhysical, Example1TrackingErrorShrinksWithEps) {
+  // |x - y*| <= |y - y*| + |x - y|: the optimisation layer does not depend on eps, the tracking
+  // part |x - y| is O(eps). At t = 20 (cost_scale 0.04) max|y - y*| ~ 8e-5.
+  const double t_end = 20.0;
+  const Eigen::Vector4d y_star = etopt_test::example1_optimum();
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    std::vector<double> err, track;
+    Eigen::Vector4d y_first;
+    for (double eps : {0.02, 0.01, 0.005}) {
+      const auto r = run_example1(seed, eps, t_end);
+      err.push_back((r.x - y_star).cwiseAbs().maxCoeff());
+      track.push_back((r.x - r.y).cwiseAbs().maxCoeff());
+      if (eps == 0.02) y_first = r.y;
+      EXPECT_EQ(r.y, y_first) << "y must not depend on the physical layer";
+      EXPECT_LT((r.y - y_star).cwiseAbs().maxCoeff(), 1e-4);
+      EXPECT_LE(err.back(), 0.02 * eps) << "seed " << seed << " eps " << eps;
+    }
+    std::printf("  seed %d: max|x - y*| = %.4e, %.4e, %.4e; max|x - y| = %.3e, %.3e, %.3e\n",
+                static_cast<int>(seed), err[0], err[1], err[2], track[0], track[1], track[2]);
+    for (std::size_t k = 1; k < err.size(); ++k) {
+      EXPECT_LT(err[k], err[k - 1]) << "seed " << seed;
+      // O(eps): halving eps roughly halves the tracking error.
+      EXPECT_GT(track[k - 1] / track[k], 1.5) << "seed " << seed;
+      EXPECT_LT(track[k - 1] / track[k], 2.5) << "seed " << seed;
+    }
+  }
+}
+
+TEST(DriverPhysical, ExactLinearPropagationAgreesWithTheOdeintPath) {
+  const auto exact = run_example1(1, 0.01, 5.0, true);
+  const auto stepped = run_example1(1, 0.01, 5.0, false);
+  EXPECT_EQ(exact.y, stepped.y);
+  EXPECT_LT((exact.x - stepped.x).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(DriverPhysical, ObserverConditionIsWarnedForExactlyTheAgentsThatFailIt) {
+  // (L_p + rho_b/|b|) k2 < L(2, 1) = 1 + sqrt 2 with L_p = |a|, rho_b = |db| <= 0.2 b:
+  // x11 (|a| = 2, at most 2.2) holds; x12, x21, x22 (|a| >= 3) fail.
+  const auto r = run_example1(1, 0.01, 0.1);
+  std::vector<std::string> flagged;
+  for (const auto& w : r.warnings)
+    if (w.rfind("observer: ", 0) == 0) flagged.push_back(w.substr(10, 3));
+  EXPECT_EQ(flagged, (std::vector<std::string>{"x12", "x21", "x22"}));
+}
+
+// ---- nonlinear plant, quartic costs ----------------------------------------------------------
+
+TEST(DriverPhysical, NonlinearPlantWithQuarticCostsConverges) {
+  // f_i(z) = w_i ((z - c_i)^2 / 2 + (z - c_i)^4 / 12), f'' = w (1 + (z - c)^2) in
+  // [w, 7.25 w] on [-2, 2]; one constraint x0 + x1 + x2 = 1 on a triangle. Truth: bisection on
+  // the multiplier of f_i'(x_i) = -lambda.
+  const double w[] = {0.5, 0.8, 1.0}, c[] = {-0.5, 0.2, 0.5};
+  std::vector<etopt::Cost> costs;
+  for (int i = 0; i < 3; ++i) {
+    const double wi = w[i], ci = c[i];
+    costs.push_back(etopt::Cost::smooth(
+        [=](double z) {
+          const double u = z - ci;
+          return wi * (u * u / 2 + u * u * u * u / 12);
+        },
+        [=](double z) {
+          const double u = z - ci;
+          return wi * (u + u * u * u / 3);
+        },
+        {wi, 7.25 * wi},
+        [=](double z) {
+          const double u = z - ci;
+          return wi * (1 + u * u);
+        }));
+  }
+  etopt::ProblemOptions po;
+  po.curvature_sample_lo = -2.0;
+  po.curvature_sample_hi = 2.0;
+  Eigen::MatrixXd C(1, 3);
+  C << 1, 1, 1;
+  const etopt::Problem problem(costs, etopt::SparseMatrix(C.sparseView()), Eigen::VectorXd::Ones(1),
+                               po);
+  auto x_of = [&](int i, double lambda) {  // f_i'(x) = -lambda, f_i' increasing
+    double lo = -10, hi = 10;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi), u = mid - c[i];
+      (w[i] * (u + u * u * u / 3) < -lambda ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  double lo = -10, hi = 10;  // sum x_i(lambda) decreases in lambda
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (x_of(0, mid) + x_of(1, mid) + x_of(2, mid) > 1.0 ? lo : hi) = mid;
+  }
+  const double lambda = 0.5 * (lo + hi);
+  const Eigen::Vector3d y_star(x_of(0, lambda), x_of(1, lambda), x_of(2, lambda));
+
+  auto p = [](double x, double) { return -x - 0.5 * std::sin(x); };
+  std::vector<Agent<FunctionPlant>> agents;
+  const double db[] = {0.2, -0.3, 0.1}, x0[] = {0.8, -0.6, 0.1};
+  for (int i = 0; i < 3; ++i) {
+    const double dbi = db[i];
+    FunctionPlant plant(
+        p, 2.0,
+        [=](double x, double u, double t) {
+          return p(x, t) + 0.2 * x - 0.1 * std::sin(2 * x) + (2.0 + dbi) * u;
+        },
+        1.5, 0.3);
+    agents.emplace_back("n" + std::to_string(i), plant, observer(0.01), x0[i]);
+  }
+  const auto tp = Trigger<double>::automatic(
+      TriggerRule::decentralized, 4, etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
+  Driver<FunctionPlant> d(problem, etopt::Graph(3, {{0, 1}, {1, 2}, {0, 2}}),
+                          Trigger<double>(tp, 4), agents);
+  Recorder rec;
+  d.run(30.0, 1.0, rec);
+  EXPECT_LT((d.optimum().x - y_star).cwiseAbs().maxCoeff(), 1e-9);  // Newton vs bisection
+  double ex = 0.0, ey = 0.0;
+  for (Index i = 0; i < 3; ++i) {
+    const auto s = d.sample(i, 30.0);
+    ex = std::max(ex, std::abs(s.x - y_star[i]));
+    ey = std::max(ey, std::abs(s.y - y_star[i]));
+  }
+  std::printf("  nonlinear: max|y - y*| = %.3e, max|x - y*| = %.3e, %zu broadcasts\n", ey, ex,
+              d.broadcasts_total());
+  EXPECT_LT(ey, 1e-6);
+  EXPECT_LT(ex, 1e-4);
+  EXPECT_EQ(rec.sample_times.size(), 31u);
+}
+
+// ---- engineering properties of the physical layer ----------------------------------------------
+
+TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCount) {
+  const auto r = etopt_test::random_instance(11);
+  const Index N = r.n + r.m;
+  auto run = [&](int threads) {
+    std::vector<Agent<FunctionPlant>> agents;
+    for (Index i = 0; i < r.n; ++i)
+      agents.emplace_back(
+          "f" + std::to_string(i),
+          FunctionPlant([](double x, double) { return -x; }, 1.5,
+                        [](double x, double u, double) { return -1.2 * x + 1.4 * u; }),
+          observer(0.02), r.x0[i]);
+    etopt::DriverOptions opt;
+    opt.threads = threads;
+    const auto tp = Trigger<double>::automatic(TriggerRule::decentralized, N,
+                                               etopt::admissible_gamma(r.M_lo(), r.M_hi()), 0.1);
+    Driver<FunctionPlant> d(r.problem(), r.graph, Trigger<double>(tp, N), agents, opt);
+    Recorder rec;
+    rec.keep_samples = true;
+    d.run(2.0, 0.1, rec);
+    return rec.samples;
+  };
+  const auto one = run(1), two = run(2);
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t k = 0; k < one.size(); ++k)
+    for (Index i = 0; i < r.n; ++i) {
+      EXPECT_EQ(one[k][i].x, two[k][i].x);
+      EXPECT_EQ(one[k][i].y, two[k][i].y);
+    }
+}
+
+TEST(DriverPhysical, NonFinitePlantStateNamesTheAgentAndTime) {
+  const auto problem = etopt_test::example1_problem(0.04);
+  std::vector<Agent<FunctionPlant>> agents;
+  for (int i = 0; i < 4; ++i)
+    agents.emplace_back(i == 2 ? "bad" : "ok" + std::to_string(i),
+                        FunctionPlant([](double x, double) { return -x; }, 1.0,
+                                      [i](double x, double u, double t) {
+                                        return i == 2 && t > 0.3 ? NAN : -x + u;
+                                      }),
+                        observer(0.02), 0.0);
+  const auto tp = Trigger<double>::automatic(
+      TriggerRule::decentralized, 8, etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
+  Driver<FunctionPlant> d(problem, etopt_test::example1_graph(), Trigger<double>(tp, 8), agents);
+  Recorder rec;
+  try {
+    d.run(1.0, 0.05, rec);
+    ADD_FAILURE() << "no exception";
+  } catch (const etopt::numerical_failure& e) {
+    EXPECT_EQ(e.who(), "bad");
+    EXPECT_GT(e.time(), 0.3);
+    EXPECT_LT(e.time(), 0.4);
+  }
+}
+
+}  // namespace
