@@ -1,0 +1,360 @@
+// Tests of etopt/driver.hpp: validation of the model (messages naming what is wrong), the
+// warnings it reports, output sampling, timed changes (ALGORITHM.md 4.5) against the dense KKT
+// optimum of the changed problem and hand-derived optima, and the measured limit of the paper's
+// admissible gamma bound (the stability warning of ALGORITHM.md 4.1).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "driver_util.hpp"
+#include "etopt/driver.hpp"
+#include "etopt/plant.hpp"
+#include "test_util.hpp"
+
+namespace {
+
+using etopt::BroadcastCause;
+using etopt::Driver;
+using etopt::DriverOptions;
+using etopt::Index;
+using etopt::invalid_model;
+using etopt::LinearPlant;
+using etopt::ScenarioChange;
+using etopt::Trigger;
+using etopt::TriggerRule;
+using etopt_test::Recorder;
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+Trigger<double> auto_trigger(const etopt::Problem& p,
+                             TriggerRule rule = TriggerRule::decentralized) {
+  const Index N = p.n() + p.m();
+  return Trigger<double>(
+      Trigger<double>::automatic(rule, N, etopt::admissible_gamma(p.M_lo(), p.M_hi()),
+                                 etopt::admissible_kappa(p.M_lo(), p.M_hi())),
+      N);
+}
+
+template <class F>
+std::string invalid_model_message(F&& f) {
+  try {
+    f();
+  } catch (const invalid_model& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("wrong exception type: ") + e.what();
+  }
+  return "no exception";
+}
+
+const Eigen::Vector4d kZero = Eigen::Vector4d::Zero();
+
+// ---- validation -------------------------------------------------------------------------------
+
+TEST(DriverValidation, SizeConnectivityAndOptionErrors) {
+  const auto p = etopt_test::example1_problem(0.04);
+  const auto g = etopt_test::example1_graph();
+  const auto agents = etopt_test::plain_agents(kZero);
+  EXPECT_TRUE(contains(invalid_model_message([&] {
+                         Driver<LinearPlant>(p, g, auto_trigger(p),
+                                             etopt_test::plain_agents(Eigen::Vector3d::Zero()));
+                       }),
+                       "expected n = 4"));
+  EXPECT_TRUE(
+      contains(invalid_model_message([&] {
+                 Driver<LinearPlant>(p, etopt::Graph(4, {{0, 1}, {2, 3}}), auto_trigger(p), agents);
+               }),
+               "not connected"));
+  DriverOptions bad;
+  bad.event_tol = 0.0;
+  EXPECT_TRUE(contains(
+      invalid_model_message([&] { Driver<LinearPlant>(p, g, auto_trigger(p), agents, bad); }),
+      "event_tol"));
+  bad = DriverOptions{};
+  bad.threads = 0;
+  EXPECT_TRUE(contains(
+      invalid_model_message([&] { Driver<LinearPlant>(p, g, auto_trigger(p), agents, bad); }),
+      "threads"));
+  // A trigger built for the wrong number of agents.
+  const auto wrong =
+      Trigger<double>(Trigger<double>::automatic(TriggerRule::decentralized, 5, 0.05, 0.1), 5);
+  EXPECT_TRUE(contains(invalid_model_message([&] { Driver<LinearPlant>(p, g, wrong, agents); }),
+                       "expected n + m = 8"));
+  Driver<LinearPlant> d(p, g, auto_trigger(p), agents, etopt_test::optimisation_only());
+  EXPECT_THROW(d.schedule(ScenarioChange::rhs_value(0.0, 0, 1.0)), invalid_model);
+  EXPECT_THROW(d.schedule(ScenarioChange::rhs_value(NAN, 0, 1.0)), invalid_model);
+  EXPECT_THROW(d.set_traced({4}), invalid_model);
+  etopt::NullObserver quiet;
+  d.run(1.0, 0.0, quiet);
+  EXPECT_THROW(d.run(1.0, 0.0, quiet), invalid_model);  // t_end must exceed the current time
+}
+
+TEST(DriverValidation, IncompatibleConstraintsNameThePairAndTheWayOut) {
+  // Without the edge x11 - x21 row task1 couples two non-neighbours.
+  const auto p = etopt_test::example1_problem(0.04);
+  const etopt::Graph g(4, {{0, 1}, {2, 3}, {1, 3}});
+  const auto agents = etopt_test::plain_agents(kZero);
+  const std::string msg = invalid_model_message(
+      [&] { Driver<LinearPlant>(p, g, auto_trigger(p), agents, etopt_test::optimisation_only()); });
+  EXPECT_TRUE(contains(msg, "task1")) << msg;
+  EXPECT_TRUE(contains(msg, "x11")) << msg;
+  EXPECT_TRUE(contains(msg, "x21")) << msg;
+  EXPECT_TRUE(contains(msg, "lagrangian: regular")) << msg;
+  // Allowed as a warning.
+  DriverOptions lax = etopt_test::optimisation_only();
+  lax.require_compatibility = false;
+  Driver<LinearPlant> d(p, g, auto_trigger(p), agents, lax);
+  Recorder rec;
+  d.run(0.1, 0.0, rec);
+  EXPECT_TRUE(rec.warned("compatibility"));
+  // The regular Lagrangian needs no compatibility, and still converges (to 1e-4 by t = 60).
+  DriverOptions reg = etopt_test::optimisation_only();
+  reg.lagrangian = etopt::Lagrangian::regular;
+  Driver<LinearPlant> r(p, g, auto_trigger(p), agents, reg);
+  Recorder rr;
+  r.run(60.0, 0.0, rr);
+  EXPECT_FALSE(rr.warned("compatibility"));
+  for (Index i = 0; i < 4; ++i)
+    EXPECT_NEAR(r.sample(i, 60.0).y, etopt_test::example1_optimum()[i], 1e-4);
+}
+
+// ---- warnings ------------------------------------------------------------------------------
+
+TEST(DriverWarnings, RankGammaAndKappaAboveTheirBoundsAreReported) {
+  const auto p = etopt_test::example1_problem(0.04);
+  const auto g = etopt_test::example1_graph();
+  {
+    Driver<LinearPlant> d(p, g, auto_trigger(p), etopt_test::plain_agents(kZero),
+                          etopt_test::optimisation_only());
+    Recorder rec;
+    d.run(0.1, 0.0, rec);
+    EXPECT_TRUE(rec.warned("rank 3")) << "Example 1 is rank-deficient";
+    EXPECT_FALSE(rec.warned("gamma:"));
+    EXPECT_FALSE(rec.warned("stability"));
+    EXPECT_EQ(rec.warnings, d.warnings());
+  }
+  {
+    auto tp = Trigger<double>::automatic(TriggerRule::decentralized, 8,
+                                         etopt::admissible_gamma(p.M_lo(), p.M_hi()), 0.1);
+    tp.gamma[5] = 1.5 * etopt::admissible_gamma(p.M_lo(), p.M_hi());
+    Driver<LinearPlant> d(p, g, Trigger<double>(tp, 8), etopt_test::plain_agents(kZero),
+                          etopt_test::optimisation_only());
+    Recorder rec;
+    d.run(0.1, 0.0, rec);
+    EXPECT_TRUE(rec.warned("above the admissible bound")) << "gamma";
+    EXPECT_TRUE(rec.warned("agent2")) << "names the largest (row agent2 = virtual agent 5)";
+  }
+  {
+    auto tp = Trigger<double>::automatic(TriggerRule::centralized, 8, 0.05, 0.1);
+    tp.kappa = 0.49;
+    Driver<LinearPlant> d(p, g, Trigger<double>(tp, 8), etopt_test::plain_agents(kZero),
+                          etopt_test::optimisation_only());
+    EXPECT_TRUE(std::any_of(d.warnings().begin(), d.warnings().end(),
+                            [](const std::string& w) { return contains(w, "kappa"); }));
+  }
+}
+
+TEST(DriverWarnings, ThePapersGammaBoundIsNotSufficientForStiffCosts) {
+  // Example 1 at cost_scale 1: M_lo = 10, M_hi = 40, the admissible bound of
+  // [gamma_definition] is 0.0976 and gamma = 0.9 x bound = 0.0878 satisfies it, but
+  // gamma (M_hi + 1) = 3.6 > 2: periodic sampling of the stiffest agent is unstable. The
+  // driver warns before the run and stops with numerical_failure once y explodes.
+  const auto p = etopt_test::example1_problem(1.0);
+  Driver<LinearPlant> d(p, etopt_test::example1_graph(), auto_trigger(p),
+                        etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+  EXPECT_LT(d.trigger().gamma(0), d.gamma_bound());
+  EXPECT_NEAR(d.gamma_bound(), std::sqrt(100.0 / (2.0 * 125.0 * 42.0)), 1e-12);
+  Recorder rec;
+  EXPECT_THROW(d.run(20.0, 0.0, rec), etopt::numerical_failure);
+  EXPECT_TRUE(rec.warned("stability")) << "the stability warning must precede the failure";
+  EXPECT_FALSE(rec.warned("gamma:")) << "gamma is within the paper's bound";
+  // With cost_scale 0.04 (gamma (M_hi + 1) = 0.11) the same run converges.
+  const auto q = etopt_test::example1_problem(0.04);
+  Driver<LinearPlant> ok(q, etopt_test::example1_graph(), auto_trigger(q),
+                         etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+  Recorder rok;
+  ok.run(20.0, 0.0, rok);
+  EXPECT_FALSE(rok.warned("stability"));
+  for (Index i = 0; i < 4; ++i)
+    EXPECT_NEAR(ok.sample(i, 20.0).y, etopt_test::example1_optimum()[i], 1e-4);
+}
+
+// ---- sampling, continuation, Zeno ---------------------------------------------------------
+
+TEST(DriverSampling, SamplesOnTheGridIncludingTEndAndShowTheLastBroadcast) {
+  const auto r = etopt_test::random_instance(21);
+  const Index N = r.n + r.m;
+  const auto tp = etopt_test::heterogeneous(2, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()));
+  Driver<LinearPlant> d(r.problem(), r.graph, Trigger<double>(tp, N),
+                        etopt_test::plain_agents(r.x0), etopt_test::optimisation_only());
+  Recorder rec;
+  rec.keep_samples = true;
+  d.run(1.05, 0.1, rec);
+  ASSERT_EQ(rec.sample_times.size(), 12u);  // 0, 0.1, ..., 1.0, 1.05
+  EXPECT_EQ(rec.sample_times.back(), 1.05);
+  for (std::size_t k = 0; k + 1 < rec.sample_times.size(); ++k)
+    EXPECT_NEAR(rec.sample_times[k], 0.1 * static_cast<double>(k), 1e-12);
+  // y~ in a sample is the value of the agent's latest broadcast at or before the sample time,
+  // and y moves on the straight line from it with the rate in force.
+  for (std::size_t k = 0; k < rec.sample_times.size(); ++k) {
+    const double t = rec.sample_times[k];
+    for (Index i = 0; i < r.n; ++i) {
+      double last = std::numeric_limits<double>::quiet_NaN();
+      for (const auto& b : rec.broadcasts)
+        if (b.agent == i && b.t <= t) last = b.value;
+      EXPECT_EQ(rec.samples[k][i].y_tilde, last) << "t = " << t << " agent " << i;
+      EXPECT_EQ(rec.samples[k][i].x, rec.samples[k][i].y) << "optimisation layer only";
+    }
+  }
+  // Continuing a run gives the same broadcasts as one long run.
+  d.run(3.0, 0.0, rec);
+  Driver<LinearPlant> once(r.problem(), r.graph, Trigger<double>(tp, N),
+                           etopt_test::plain_agents(r.x0), etopt_test::optimisation_only());
+  Recorder ro;
+  once.run(3.0, 0.0, ro);
+  ASSERT_EQ(ro.broadcasts.size(), rec.broadcasts.size());
+  for (std::size_t k = 0; k < ro.broadcasts.size(); ++k) {
+    EXPECT_EQ(ro.broadcasts[k].t, rec.broadcasts[k].t);
+    EXPECT_EQ(ro.broadcasts[k].agent, rec.broadcasts[k].agent);
+    EXPECT_EQ(ro.broadcasts[k].value, rec.broadcasts[k].value);
+  }
+  // Counters agree with the log: broadcasts per agent, and the minimum inter-broadcast time.
+  std::vector<std::size_t> count(static_cast<std::size_t>(N), 0);
+  std::vector<double> last(static_cast<std::size_t>(N), -1.0),
+      min_gap(static_cast<std::size_t>(N), std::numeric_limits<double>::infinity());
+  for (const auto& b : ro.broadcasts) {
+    const auto a = static_cast<std::size_t>(b.agent);
+    if (last[a] >= 0) min_gap[a] = std::min(min_gap[a], b.t - last[a]);
+    last[a] = b.t;
+    ++count[a];
+  }
+  std::size_t total = 0;
+  for (Index a = 0; a < N; ++a) {
+    EXPECT_EQ(once.broadcasts(a), count[static_cast<std::size_t>(a)]);
+    EXPECT_EQ(once.min_interval(a), min_gap[static_cast<std::size_t>(a)]);
+    EXPECT_GT(once.min_interval(a), 0.0) << "no Zeno behaviour";
+    total += count[static_cast<std::size_t>(a)];
+  }
+  EXPECT_EQ(once.broadcasts_total(), total);
+}
+
+// ---- timed changes ----------------------------------------------------------------------------
+
+TEST(DriverScenario, RhsAndCostChangesConvergeToTheChangedOptimum) {
+  const auto r = etopt_test::random_instance(31);
+  const Index N = r.n + r.m;
+  const double t1 = 1.0, t2 = 2.0, t_end = 2.0 + 30.0 / r.rate;
+  const auto tp = etopt_test::heterogeneous(4, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()));
+  Driver<LinearPlant> d(r.problem(), r.graph, Trigger<double>(tp, N),
+                        etopt_test::plain_agents(r.x0), etopt_test::optimisation_only());
+  d.schedule(ScenarioChange::rhs_scale(t1, 0, 1.5));
+  // f_1 = 0.9 z^2 - 0.4 z: curvature 1.8 stays inside [M_lo, M_hi] of [0.5, 2].
+  d.schedule(ScenarioChange::cost_change(t2, 1, etopt::Cost::quadratic(0.9, -0.4)));
+  struct Obs : Recorder {
+    std::vector<double> at;
+    std::vector<double> y0_before;
+    void on_scenario(double t, etopt::SampleView& v, const ScenarioChange&) {
+      at.push_back(t);
+      y0_before.push_back(v.agent(0).y);
+    }
+  } rec;
+  d.run(t_end, 0.0, rec);
+  EXPECT_EQ(rec.at, (std::vector<double>{t1, t2}));
+  Eigen::VectorXd d2 = r.d;
+  d2[0] *= 1.5;
+  auto a2 = r.a, b2 = r.b;
+  a2[1] = 0.9, b2[1] = -0.4;
+  const Eigen::VectorXd truth = etopt_test::dense_kkt(a2, b2, r.C, d2);
+  EXPECT_LT((d.optimum().x - truth).lpNorm<Eigen::Infinity>(), 1e-10);
+  double err = 0.0;
+  for (Index i = 0; i < r.n; ++i)
+    err = std::max(err, std::abs(d.sample(i, t_end).y - truth[i]));
+  EXPECT_LT(err, 1e-6);
+  // Every agent broadcast once at each change, cause scenario, and the value it sent is the
+  // state the observer saw just before.
+  for (double t : {t1, t2}) {
+    std::size_t k = 0;
+    for (const auto& b : rec.broadcasts)
+      if (b.t == t) {
+        ++k;
+        EXPECT_EQ(b.cause, BroadcastCause::scenario);
+        if (b.agent == 0) {
+          EXPECT_EQ(b.value, rec.y0_before[t == t1 ? 0 : 1]);
+        }
+      }
+    EXPECT_EQ(static_cast<Index>(k), N) << "t = " << t;
+  }
+}
+
+TEST(DriverScenario, SimultaneousChangesAreOneInstantAndChecked) {
+  // Example 1: rows agent1 and task1 both to 1.2 keeps C x = d consistent (both pairs of rows
+  // sum to 2.2); the optimum of 5 x11^2 + ... then follows from the dense KKT solve.
+  const auto p = etopt_test::example1_problem(0.04);
+  Driver<LinearPlant> d(p, etopt_test::example1_graph(), auto_trigger(p),
+                        etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+  d.schedule(ScenarioChange::rhs_value(1.0, 0, 1.2));
+  d.schedule(ScenarioChange::rhs_value(1.0, 2, 1.2));
+  Recorder rec;
+  d.run(31.0, 0.0, rec);
+  std::size_t at_change = 0;
+  for (const auto& b : rec.broadcasts)
+    at_change += b.t == 1.0;
+  EXPECT_EQ(at_change, 8u) << "one instant: every agent and constraint once";
+  const auto& a = etopt_test::example1_cost_a();
+  const Eigen::VectorXd truth =
+      etopt_test::dense_kkt(a, {0, 0, 0, 0}, Eigen::MatrixXd(etopt_test::example1_C()),
+                            Eigen::Vector4d(1.2, 1.0, 1.2, 1.0));
+  for (Index i = 0; i < 4; ++i)
+    EXPECT_NEAR(d.sample(i, 31.0).y, truth[i], 1e-5);
+  // One change alone makes C x = d inconsistent: an error naming the scenario instant.
+  Driver<LinearPlant> e(p, etopt_test::example1_graph(), auto_trigger(p),
+                        etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+  e.schedule(ScenarioChange::rhs_value(1.0, 0, 1.2));
+  Recorder re;
+  const std::string msg = invalid_model_message([&] { e.run(2.0, 0.0, re); });
+  EXPECT_TRUE(contains(msg, "scenario")) << msg;
+  EXPECT_TRUE(contains(msg, "inconsistent")) << msg;
+}
+
+TEST(DriverScenario, DisconnectFreezesTheAgentAndTheOthersReachTheReducedOptimum) {
+  // Example 1 without x22: x11 + x12 = 1, x21 = 1, x11 + x21 = 1, x12 = 1 -> (0, 1, 1). The
+  // reduced flow's slowest mode decays at 0.15 / s (its linearisation), hence t_end = 100.
+  const auto p = etopt_test::example1_problem(0.04);
+  Driver<LinearPlant> d(p, etopt_test::example1_graph(), auto_trigger(p),
+                        etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+  d.schedule(ScenarioChange::disconnect(2.0, {3}));
+  Recorder rec;
+  rec.keep_samples = true;
+  d.run(100.0, 1.0, rec);
+  EXPECT_FALSE(d.agent_active(3));
+  const double frozen = rec.samples[2][3].y;  // t = 2
+  for (std::size_t k = 2; k < rec.samples.size(); ++k)
+    EXPECT_EQ(rec.samples[k][3].y, frozen);
+  for (const auto& b : rec.broadcasts) {
+    if (b.t > 2.0) {
+      EXPECT_NE(b.agent, 3) << "a disconnected agent does not broadcast";
+    }
+  }
+  EXPECT_NEAR(d.sample(0, 100.0).y, 0.0, 1e-5);
+  EXPECT_NEAR(d.sample(1, 100.0).y, 1.0, 1e-5);
+  EXPECT_NEAR(d.sample(2, 100.0).y, 1.0, 1e-5);
+  EXPECT_EQ(d.optimum().x[3], frozen);
+  // Removing x11 and x22 leaves x12 and x21 without an edge.
+  Driver<LinearPlant> e(p, etopt_test::example1_graph(), auto_trigger(p),
+                        etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+  auto change = ScenarioChange::disconnect(1.0, {0, 3});
+  change.label = "the big outage";
+  e.schedule(change);
+  Recorder re;
+  const std::string msg = invalid_model_message([&] { e.run(2.0, 0.0, re); });
+  EXPECT_TRUE(contains(msg, "the big outage")) << msg;
+  EXPECT_TRUE(contains(msg, "disconnected")) << msg;
+}
+
+}  // namespace
