@@ -112,7 +112,8 @@ class EtoptPlotTest(unittest.TestCase):
 
     def test_help(self):
         result = self.check(run_plot('--help'))
-        for word in ('states.png', 'triggers.png', 'intervals.png', '--sweep',
+        for word in ('states.png', 'triggers.png', 'intervals.png', 'rate.png',
+                     'graph.png', '--sweep',
                      '--sweep-key', '--values', '--labels', 'nan'):
             self.assertIn(word, result.stdout)
 
@@ -185,6 +186,32 @@ class EtoptPlotTest(unittest.TestCase):
         result = run_plot('--sweep', '--out', out, *folders)
         self.assertNotEqual(result.returncode, 0)
         self.assertIn('--values', result.stderr)
+
+    def test_graph_and_rate(self):
+        run = os.path.join(self.dir, 'graph')
+        fabricate(run)
+        path = os.path.join(run, 'summary.json')
+        with open(path) as handle:
+            summary = json.load(handle)
+        summary['t_end'] = 2.0
+        summary['config']['network']['agents'] = [{'id': k} for k in AGENTS]
+        summary['config']['network']['edges'] = [['x11', 'x12'], ['x21', 'x22'],
+                                                 ['x11', 'x21'], ['x12', 'x22']]
+        summary['config']['problem'] = {'constraints': [
+            {'name': 'agent1', 'terms': {'x11': 1, 'x12': 1}, 'rhs': 1.0},
+            {'name': 'agent2', 'terms': {'x21': 1, 'x22': 1}, 'rhs': 1.0},
+            {'name': 'task1', 'terms': {'x11': 1, 'x21': 1}, 'rhs': 1.0},
+            {'name': 'task2', 'terms': {'x12': 1, 'x22': 1}, 'rhs': 1.0}]}
+        with open(path, 'w') as handle:
+            json.dump(summary, handle)
+        self.check(run_plot(run, '--plots', 'graph,rate'))
+        self.assertPngs(run, ['graph.png', 'rate.png'])
+        # without the config the graph is skipped with a warning, not an error
+        other = os.path.join(self.dir, 'nocfg')
+        fabricate(other, with_config=False)
+        result = self.check(run_plot(other, '--plots', 'graph,rate'))
+        self.assertIn('graph.png skipped', result.stderr)
+        self.assertPngs(other, ['rate.png'])
 
     def test_bad_arguments(self):
         run = os.path.join(self.dir, 'out')
