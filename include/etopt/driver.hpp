@@ -398,6 +398,21 @@ class Driver {
     Index index;
     double coef;
   };
+  /// Compressed lists (one contiguous array): rows -> (agent, c_lj), agents -> (row, c_lj).
+  struct Range {
+    const Entry* first;
+    const Entry* last;
+    const Entry* begin() const noexcept { return first; }
+    const Entry* end() const noexcept { return last; }
+    std::size_t size() const noexcept { return static_cast<std::size_t>(last - first); }
+  };
+  struct Lists {
+    std::vector<std::size_t> offset;
+    std::vector<Entry> entries;
+    Range operator[](std::size_t k) const noexcept {
+      return {entries.data() + offset[k], entries.data() + offset[k + 1]};
+    }
+  };
 
   static std::string num(double v) {
     std::ostringstream os;
@@ -460,15 +475,25 @@ class Driver {
 
   void rebuild_structure() {
     const Index nn = n(), mm = m();
-    rows_.assign(static_cast<std::size_t>(mm), {});
-    cols_.assign(static_cast<std::size_t>(nn), {});
+    rows_.offset.assign(static_cast<std::size_t>(mm) + 1, 0);
+    cols_.offset.assign(static_cast<std::size_t>(nn) + 1, 0);
+    rows_.entries.clear();
     const auto& C = problem_.C();
-    for (Index l = 0; l < mm; ++l)
+    for (Index l = 0; l < mm; ++l) {
       for (SparseMatrix::InnerIterator it(C, l); it; ++it) {
         if (it.value() == 0.0 || !agent_active(it.col())) continue;
-        rows_[static_cast<std::size_t>(l)].push_back({it.col(), it.value()});
-        cols_[static_cast<std::size_t>(it.col())].push_back({l, it.value()});
+        rows_.entries.push_back({it.col(), it.value()});
+        ++cols_.offset[static_cast<std::size_t>(it.col()) + 1];
       }
+      rows_.offset[static_cast<std::size_t>(l) + 1] = rows_.entries.size();
+    }
+    for (std::size_t i = 0; i < static_cast<std::size_t>(nn); ++i)
+      cols_.offset[i + 1] += cols_.offset[i];
+    cols_.entries.assign(rows_.entries.size(), {0, 0.0});
+    std::vector<std::size_t> fill(cols_.offset.begin(), cols_.offset.end() - 1);
+    for (Index l = 0; l < mm; ++l)
+      for (const auto& e : rows_[static_cast<std::size_t>(l)])
+        cols_.entries[fill[static_cast<std::size_t>(e.index)]++] = {l, e.coef};
     d_ = problem_.d();
   }
 
@@ -1203,7 +1228,7 @@ class Driver {
   std::vector<std::string> warnings_;
   double gamma_bound_ = 0.0, kappa_bound_ = 0.0;
 
-  std::vector<std::vector<Entry>> rows_, cols_;
+  Lists rows_, cols_;
   Eigen::VectorXd d_;
   std::vector<double> resid_;
   std::vector<std::size_t> resid_updates_;
