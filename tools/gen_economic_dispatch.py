@@ -412,18 +412,70 @@ Compare the two Lagrangians:
     build/apps/etopt_sim/etopt_sim examples/economic_dispatch_118/config_regular.yaml
     tools/etopt-plot examples/economic_dispatch_118/out examples/economic_dispatch_118/out_regular --labels augmented regular --out examples/economic_dispatch_118/out
 
-The eps sweep (final distance sum_i (P_i - y_i*)^2 grows with eps):
+Distance to the optimum of the phase in force (the optima of kkt_optimum.csv):
 
-    for e in 0.001 0.002 0.005 0.01 0.02 0.05; do
-      build/apps/etopt_sim/etopt_sim examples/economic_dispatch_118/config_static.yaml \\
-        --set network.defaults.observer.eps=$e --out examples/economic_dispatch_118/out_eps_$e --quiet
-    done
-    tools/etopt-plot --sweep --sweep-key network.defaults.observer.eps \\
-      --values 0.001 0.002 0.005 0.01 0.02 0.05 examples/economic_dispatch_118/out_eps_* \\
-      --out examples/economic_dispatch_118/out_sweep
+    tools/plot_scenario_distance.py --optimum examples/economic_dispatch_118/kkt_optimum.csv \\
+      --changes {t_load} {t_cost} {t_disc} --labels augmented regular --out dist.png \\
+      examples/economic_dispatch_118/out examples/economic_dispatch_118/out_regular
 
-(`--values` is used only if summary.json carries no `config`; the glob must then
-list the folders in the order of the values: name them so that they sort.)
+The eps sweep of the paper's Fig. "Effect of eps_i" (config_static.yaml, eps from
+0.001 to 0.05, with and without a persistent disturbance; see below):
+
+    tools/eps_sweep.sh            # outputs and plots in build/eps_sweep/
+
+`tools/reproduce_paper.sh` runs all of it and writes the figures of
+docs/paper-reproduction.md.
+
+## Augmented or regular Lagrangian: require_compatibility: false
+
+The single balance row couples all 59 generators. The augmented Lagrangian's term
+-c_i (C y~ - d) in agent i's gradient needs the broadcast value of every generator,
+so compatibility (ALGORITHM.md section 1) asks for a complete graph (1711 edges);
+the paper's ring + chords has 64. etopt_sim then refuses the augmented form unless
+`require_compatibility: false`, which turns the error into a warning and lets every
+agent read the broadcast values of non-neighbours too: the augmented run is a
+reference of what the paper's algorithm would do on this problem, not something
+the ring can carry. `lagrangian: regular` drops that term: a generator needs only
+its own y and the multiplier mu~ of the balance row, broadcast by the row's virtual
+agent. That is truly distributed, but note what the graph is then: the virtual
+agent is adjacent to all 59 generators (it needs C y~ - d), so it acts as a hub in
+both forms, and the ring + chords only defines the neighbourhoods of the sync rule
+and the connectivity check at the disconnection.
+
+Measured (etopt_sim, seed 1, config_static.yaml with the `lagrangian` overridden),
+max_i |P_i - P_i*| at t:
+
+```
+t [s]       10        20        40          60
+augmented   295 MW    11.9 MW   0.0073 MW   1.9e-06 MW
+regular     190 MW    7.14 MW   0.012 MW    2.0e-05 MW
+```
+
+The regular form is ahead in the transient, the augmented one has the faster
+slowest mode (time constants 2.6 s and 3.1 s, see below), so it wins in the end.
+
+## Simulation results (etopt_sim, seed 1)
+
+`summary.json` `scenario_errors` (max_i |P_i - P_i*| just before each change,
+against the optimum in force before it) and the distance at t_end:
+
+```
+                   before {t_load}  before {t_cost}  before {t_disc}  t_end = {t_end}   broadcasts
+augmented          11.9 MW    0.737 MW   21.6 MW    0.585 MW     201388
+regular            7.14 MW    0.612 MW   16.3 MW    0.344 MW     201388
+```
+
+(max |x - y*| of the plant states; y is within 1 % of it.) Every agent and the
+balance row broadcast every gamma = 0.01481 s: with one gamma for all agents the
+decentralised rule is periodic sampling (docs/paper-reproduction.md). The
+config_static.yaml run ends at max |P - P*| = 0.0073 MW after 162060 broadcasts.
+The eps sweep on config_static.yaml: with the constant model errors of this
+example the final distance hardly depends on eps (sum (P - y*)^2 = 1.15e-4 MW^2 at
+eps = 0.001, 0.98e-4 at 0.05): the observer's extended state removes a constant
+disturbance exactly and the distance is that of the optimisation layer. With a
+persistent disturbance w_i(t) = 5 sin(2 t) MW/s on every plant it grows with eps as
+the paper says (1.9e-4, 6.5e-4, 4.5e-3, 0.020, 0.095, 0.84 MW^2 for eps = 0.001,
+0.002, 0.005, 0.01, 0.02, 0.05: |P - y| ~ eps).
 
 ## Scenario (config.yaml, config_regular.yaml)
 
@@ -489,7 +541,9 @@ no cost_scale gives a slowest time constant below about 2.6 s, so 1 s between
 changes would show none of them settled. The timeline is therefore stretched by
 `TIME_SCALE` = {time_scale} in the generator (changes at {t_load}, {t_cost} and {t_disc} s, t_end
 {t_end} s), which keeps the paper's proportions and leaves {phase_len} s between changes;
-`TIME_SCALE = 1` regenerates the paper's literal timeline.
+`TIME_SCALE = 1` regenerates the paper's literal timeline; measured with it
+(etopt_sim, seed 1), max |P - P*| just before the changes at 2, 3 and 4 s is 1734,
+1546 and 1147 MW and 943 MW at t_end = 5 s: nothing has settled.
 
 {table}"""
 

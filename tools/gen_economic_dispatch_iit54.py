@@ -237,6 +237,20 @@ system):
 {summary}
 ```
 
+Measured with etopt_sim (seed 1; `tools/reproduce_paper.sh` reruns it, see
+docs/figures/runs.txt):
+
+```
+config.yaml          augmented   max |P - P*| = 0.0281 MW at t = 30 s   147455 broadcasts
+config_regular.yaml  regular     max |P - P*| = 0.00615 MW              147455 broadcasts
+```
+
+Both converge; every unit and the balance row broadcast every gamma = 0.01119 s
+(one gamma for all agents: periodic sampling, docs/paper-reproduction.md). The
+augmented run needs `require_compatibility: false` for the reason given in
+../economic_dispatch_118/README.md (one row coupling all units, a ring graph);
+here the regular form is ahead at t_end = 30 s.
+
 The simulator solves the problem as stated, with the balance equality only: the
 units' limits [Pmin, Pmax] are not constraints, and the unconstrained optimum
 leaves them for the units listed below (cheap units are pushed above Pmax, the
