@@ -2,18 +2,21 @@
 #   bench_driver           Google Benchmark cases: the Driver on W1..W4, baseline B
 #   bench_run              one whole run of one workload per process (peak RSS, long rows)
 #   bench_check_baseline   baseline B gives the driver's broadcast sequence
-# Always optimised: a Debug benchmark measures nothing useful.
+# Always optimised: Release (-O3) or RelWithDebInfo as configured, else -O2 is added (a Debug
+# benchmark measures nothing useful). -g everywhere, so that perf / callgrind name source lines.
 find_package(benchmark REQUIRED)
 
-if(CMAKE_BUILD_TYPE AND NOT CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
-  message(WARNING "bench/: CMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}; the benchmarks add -O2 anyway, "
-                  "but configure a Release build for numbers worth reporting")
+set(etopt_bench_opt "")
+if(NOT CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+  message(WARNING "bench/: CMAKE_BUILD_TYPE='${CMAKE_BUILD_TYPE}'; the benchmarks add -O2, but "
+                  "configure -DCMAKE_BUILD_TYPE=Release for numbers worth reporting")
+  set(etopt_bench_opt -O2)
 endif()
 
 function(etopt_bench_executable name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE etopt::etopt etopt_warnings)
-  target_compile_options(${name} PRIVATE -O2)
+  target_compile_options(${name} PRIVATE ${etopt_bench_opt} -g)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
 

@@ -8,6 +8,7 @@
 //   broadcasts        per run (real + virtual agents, init included)
 //   broadcasts_per_s  Counter(kIsRate): broadcasts per second of wall time
 //   s_per_broadcast   Counter(kIsRate | kInvert): wall time per broadcast
+//   cpu_s_per_broadcast  CPU time of run() per broadcast (robust to other processes)
 //   min_agent_bcasts  smallest per-agent broadcast count (W3 must have >= 100)
 //
 //   bench_driver [--tiny] [google benchmark flags]
@@ -45,8 +46,9 @@ const Workload& cached(const Case& c) {
   return *slot;
 }
 
-void set_counters(benchmark::State& state, std::size_t broadcasts, std::size_t least) {
+void set_counters(benchmark::State& state, std::size_t broadcasts, std::size_t least, double cpu) {
   const double total = static_cast<double>(broadcasts) * static_cast<double>(state.iterations());
+  state.counters["cpu_s_per_broadcast"] = cpu / total;
   state.counters["broadcasts"] = static_cast<double>(broadcasts);
   state.counters["broadcasts_per_s"] = benchmark::Counter(total, benchmark::Counter::kIsRate);
   state.counters["s_per_broadcast"] =
@@ -57,17 +59,20 @@ void set_counters(benchmark::State& state, std::size_t broadcasts, std::size_t l
 void run_driver(benchmark::State& state, Case c) {
   const Workload& w = cached(c);
   std::size_t broadcasts = 0, least = 0;
+  double cpu = 0.0;
   for (auto _ : state) {
     auto driver = w.make_driver();
     SamplingObserver obs;
+    const double cpu0 = cpu_seconds();
     const auto start = std::chrono::steady_clock::now();
     driver->run(w.t_end, w.t_end, obs);
     state.SetIterationTime(seconds_since(start));
+    cpu += cpu_seconds() - cpu0;
     benchmark::DoNotOptimize(obs.checksum);
     broadcasts = driver->broadcasts_total();
     least = min_agent_broadcasts(*driver);
   }
-  set_counters(state, broadcasts, least);
+  set_counters(state, broadcasts, least, cpu);
   state.counters["n"] = static_cast<double>(w.n());
 }
 
@@ -78,15 +83,18 @@ void run_baseline(benchmark::State& state, Case c) {
   o.integrator = w.options.integrator;
   o.event_tol = w.options.event_tol;
   std::size_t broadcasts = 0;
+  double cpu = 0.0;
   for (auto _ : state) {
     BaselineB<Plant> b(w.problem, w.graph, w.trigger, w.agents, o);
+    const double cpu0 = cpu_seconds();
     const auto start = std::chrono::steady_clock::now();
     b.run(w.t_end, [](const etopt::Broadcast&) {});
     state.SetIterationTime(seconds_since(start));
+    cpu += cpu_seconds() - cpu0;
     benchmark::DoNotOptimize(b.state().data());
     broadcasts = b.broadcasts_total();
   }
-  set_counters(state, broadcasts, 0);
+  set_counters(state, broadcasts, 0, cpu);
   state.counters["n"] = static_cast<double>(w.n());
 }
 
@@ -128,7 +136,7 @@ void register_all(bool tiny) {
   for (const char* w : {"W1", "W2"})
     for (Physical p : {Physical::off, Physical::odeint})
       add("B", {w, 0, p, tiny ? 0.2 : 0.0}, tiny);
-  const double short_t = tiny ? 0.1 : 0.25;
+  const double short_t = 0.1;  // B needs ~1 ms per broadcast at n = 1e4
   for (Index n : tiny ? std::vector<Index>{20} : std::vector<Index>{1000, 10000})
     for (Physical p : {Physical::off, Physical::odeint}) {
       add("B", {"W3", n, p, short_t}, tiny);

@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   const double horizon = w.t_end;
   std::size_t broadcasts = 0, least = 0;
   BroadcastStats stats;
-  double setup_s = 0.0, run_s = 0.0;
+  double setup_s = 0.0, run_s = 0.0, cpu0 = 0.0;
   long rss_setup = 0;
   if (baseline) {
     BaselineB<Plant>::Options o;
@@ -102,6 +102,7 @@ int main(int argc, char** argv) {
     BaselineB<Plant> b(w.problem, w.graph, w.trigger, w.agents, o);
     setup_s = seconds_since(t0);
     rss_setup = peak_rss_kib();
+    cpu0 = cpu_seconds();
     const auto t1 = std::chrono::steady_clock::now();
     b.run(horizon, [&](const etopt::Broadcast& x) { stats(x); });
     run_s = seconds_since(t1);
@@ -111,6 +112,7 @@ int main(int argc, char** argv) {
     setup_s = seconds_since(t0);
     rss_setup = peak_rss_kib();
     StatsObserver obs;
+    cpu0 = cpu_seconds();
     const auto t1 = std::chrono::steady_clock::now();
     driver->run(horizon, sample ? horizon : 0.0, obs);
     run_s = seconds_since(t1);
@@ -118,15 +120,18 @@ int main(int argc, char** argv) {
     least = min_agent_broadcasts(*driver);
     stats = obs.stats;
   }
+  const double cpu_s = cpu_seconds() - cpu0;
   const long rss_end = peak_rss_kib();
   std::printf(
       "workload=%s impl=%s n=%ld physical=%s t_end=%.6g broadcasts=%zu min_agent_bcasts=%zu "
-      "generate_s=%.4f setup_s=%.4f run_s=%.4f broadcasts_per_s=%.4g s_per_broadcast=%.4g "
+      "generate_s=%.4f setup_s=%.4f run_s=%.4f run_cpu_s=%.4f broadcasts_per_s=%.4g "
+      "s_per_broadcast=%.4g cpu_s_per_broadcast=%.4g "
       "peak_rss_start_kib=%ld peak_rss_setup_kib=%ld peak_rss_kib=%ld rss_per_agent_b=%.0f "
       "instants=%zu sync_share=%.3f mean_per_instant=%.2f largest_instant=%zu deepest_round=%d\n",
       name.c_str(), baseline ? "B" : "etopt", static_cast<long>(agents), to_string(physical),
-      horizon, broadcasts, least, gen_s, setup_s, run_s, static_cast<double>(broadcasts) / run_s,
-      run_s / static_cast<double>(broadcasts), rss_start, rss_setup, rss_end,
+      horizon, broadcasts, least, gen_s, setup_s, run_s, cpu_s,
+      static_cast<double>(broadcasts) / run_s, run_s / static_cast<double>(broadcasts),
+      cpu_s / static_cast<double>(broadcasts), rss_start, rss_setup, rss_end,
       1024.0 * static_cast<double>(rss_end) / static_cast<double>(agents), stats.instants,
       static_cast<double>(stats.sync) / static_cast<double>(stats.total),
       static_cast<double>(stats.total) / static_cast<double>(stats.instants), stats.largest_instant,

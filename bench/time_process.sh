@@ -8,7 +8,7 @@
 #   --runs N     timed runs per workload (default 20; 3 warm-up runs are not counted)
 #   --set k=v    passed on to etopt_sim for every run (e.g. simulation.integrator.exact_linear=false)
 #
-# W1 = examples/resource_allocation/config.yaml as is (t_end = 10).
+# W1 = examples/resource_allocation/config.yaml with --set simulation.t_end=10 (the issue's W1).
 # W2 = examples/economic_dispatch_118/config.yaml with --set simulation.t_end=10 (the issue's
 #      W2 horizon; the example's own t_end = 50 carries the timed changes at 20, 30, 40 s).
 # Outputs go to a scratch folder (--out), written in full (traces, events, summary) every run.
@@ -92,5 +92,5 @@ measure() {  # label config [etopt_sim args...]
 }
 
 echo "# $(date -u +%Y-%m-%dT%H:%MZ) $(lscpu | sed -n 's/^Model name: *//p') ($(nproc) cores), git $(git -C "$repo" rev-parse --short HEAD)"
-measure W1 "$repo/examples/resource_allocation/config.yaml"
+measure W1 "$repo/examples/resource_allocation/config.yaml" --set simulation.t_end=10
 measure W2 "$repo/examples/economic_dispatch_118/config.yaml" --set simulation.t_end=10
