@@ -264,7 +264,10 @@ class Driver {
       run_continuous(t_end, output_dt, obs);
       return;
     }
-    if (!started_) initialise(obs);
+    if (!started_)
+      initialise(obs);
+    else
+      reschedule_beyond_horizon();
     View view(*this);
     std::size_t k = first_sample_index(output_dt);
     for (;;) {
@@ -800,6 +803,14 @@ class Driver {
       set_rate(
           nn + l, t,
           row_active_[static_cast<std::size_t>(l)] ? resid_[static_cast<std::size_t>(l)] : 0.0);
+  }
+  /// A continued run: threshold roots beyond the previous run's horizon were dropped (locate()
+  /// stops at horizon + 1), so look for them again up to the new horizon. (The centralized
+  /// interval sqrt(h / A) < sqrt(kappa) < 1 is never dropped.)
+  void reschedule_beyond_horizon() {
+    if (!trigger_.uses_threshold_family()) return;
+    for (Index a = 0; a < n() + m(); ++a)
+      if (!heap_.contains(static_cast<std::size_t>(a))) reschedule(a, t_);
   }
   /// After an all-agent broadcast at t: schedule the next instant(s).
   void schedule_after_global(double t) {
