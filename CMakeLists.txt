@@ -9,6 +9,7 @@ include(CMakePackageConfigHelpers)
 option(ETOPT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ETOPT_BUILD_APPS "Build the etopt_sim simulator" ON)
 option(ETOPT_BUILD_BENCH "Build the benchmarks in bench/" OFF)
+option(ETOPT_BUILD_FUZZ "Build the libFuzzer target fuzz/etopt_fuzz (clang; see fuzz/README.md)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.66 REQUIRED)
@@ -57,6 +58,10 @@ endif()
 if(ETOPT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(ETOPT_BUILD_APPS)
+  add_subdirectory(fuzz)  # the fuzz regression test; the fuzz target with ETOPT_BUILD_FUZZ
 endif()
 
 if(ETOPT_BUILD_BENCH)

@@ -201,6 +201,32 @@ double constant(const Node& v, const std::string& name, const Params& params,
   return Expression::compile(v.scalar, Expression::none, params, v.loc, name).constant();
 }
 
+const std::vector<std::string>& simulation_keys() {
+  static const std::vector<std::string> keys = {
+      "t_end",      "output_dt",   "lagrangian",        "require_compatibility",
+      "cost_scale", "physical",    "trigger",           "integrator",
+      "threads",    "state_bound", "max_broadcast_rate"};
+  return keys;
+}
+
+/// "auto" (or 0) -> 0; "off" -> -1 when allowed; else a number > 0.
+double auto_positive(const Node& v, const std::string& name, bool allow_off) {
+  const std::string expected =
+      std::string("auto") + (allow_off ? ", off" : "") + " or a number > 0 (0 means auto)";
+  if (v.is_scalar() && !v.quoted) {
+    if (v.scalar == "auto") return 0.0;
+    if (allow_off && v.scalar == "off") return -1.0;
+  }
+  const double d = number(v, name, expected);
+  if (d == 0.0) return 0.0;
+  if (!(std::isfinite(d) && d > 0)) bad(v, name, expected);
+  return d;
+}
+
+std::string count_text(std::size_t n) {
+  return std::to_string(n);
+}
+
 // ---- the reader ---------------------------------------------------------------------------
 
 class Reader {
@@ -246,6 +272,18 @@ class Reader {
                                 "; expected one of the names in problem.constraints");
   }
 
+  /// Refuses a list longer than the agent limit before anything is built from it.
+  void check_count(const Node& list, const std::string& name, const char* what) const {
+    const double limit = s_.limits.max_agents;
+    const auto size = static_cast<double>(list.seq.size());
+    if (!(limit > 0) || size <= limit) return;
+    throw LimitError(
+        list.loc, name + ": " + count_text(list.seq.size()) + " " + what + ", above the limit of " +
+                      count_text(static_cast<std::size_t>(limit)) +
+                      " (the model would need about " + format_bytes(size * bytes_per_agent) +
+                      " of memory); pass --force to run anyway");
+  }
+
   Spec& s_;
   std::map<std::string, int> agent_ids_;
   std::vector<Loc> cost_locs_;
@@ -269,9 +307,7 @@ void Reader::read(const Node& root, const std::string& out_dir) {
   read_network(top.need("network", "a file name or an inline mapping"));
   read_problem(top.need("problem", "a file name or an inline mapping"));
   const Node* sim = top.get("simulation");
-  Map simmap(sim, top.loc(), "simulation", "simulation.",
-             {"t_end", "output_dt", "lagrangian", "require_compatibility", "cost_scale", "physical",
-              "trigger", "integrator", "threads"});
+  Map simmap(sim, top.loc(), "simulation", "simulation.", simulation_keys());
   read_trigger(simmap.get("trigger"), simmap.loc());
   std::string config_dir = root.dir;
   read_output(top.get("output"), top.loc(), out_dir, config_dir);
@@ -279,9 +315,7 @@ void Reader::read(const Node& root, const std::string& out_dir) {
 }
 
 void Reader::read_simulation(const Map& top) {
-  Map sim(top.get("simulation"), top.loc(), "simulation", "simulation.",
-          {"t_end", "output_dt", "lagrangian", "require_compatibility", "cost_scale", "physical",
-           "trigger", "integrator", "threads"});
+  Map sim(top.get("simulation"), top.loc(), "simulation", "simulation.", simulation_keys());
   auto& o = s_.sim;
   const Node& t_end = sim.need("t_end", "a number > 0 (seconds)");
   o.t_end = positive(t_end, sim.name("t_end"), "a number > 0 (seconds)");
@@ -300,8 +334,13 @@ void Reader::read_simulation(const Map& top) {
   if (const Node* v = sim.get("physical")) o.physical = boolean(*v, sim.name("physical"));
   if (const Node* v = sim.get("threads"))
     o.threads = static_cast<int>(integer(*v, sim.name("threads"), 1, 4096, "an integer >= 1"));
+  if (const Node* v = sim.get("state_bound"))
+    o.state_bound = auto_positive(*v, sim.name("state_bound"), false);
+  if (const Node* v = sim.get("max_broadcast_rate"))
+    o.max_broadcast_rate = auto_positive(*v, sim.name("max_broadcast_rate"), true);
   Map integ(sim.get("integrator"), sim.loc(), "simulation.integrator", "simulation.integrator.",
-            {"rel_tol", "abs_tol", "event_tol", "max_dt", "exact_linear", "predict_roots"});
+            {"rel_tol", "abs_tol", "event_tol", "max_dt", "exact_linear", "predict_roots",
+             "max_evaluations"});
   if (const Node* v = integ.get("rel_tol")) o.rel_tol = positive(*v, integ.name("rel_tol"));
   if (const Node* v = integ.get("abs_tol")) o.abs_tol = positive(*v, integ.name("abs_tol"));
   if (const Node* v = integ.get("event_tol"))
@@ -310,6 +349,10 @@ void Reader::read_simulation(const Map& top) {
     o.max_dt = number(*v, integ.name("max_dt"), "a number >= 0 (0: no limit)");
     if (!(std::isfinite(o.max_dt) && o.max_dt >= 0))
       bad(*v, integ.name("max_dt"), "a number >= 0 (0: no limit)");
+  }
+  if (const Node* v = integ.get("max_evaluations")) {
+    o.max_evaluations = auto_positive(*v, integ.name("max_evaluations"), true);
+    if (o.max_evaluations == 0.0) o.max_evaluations = 1e9;
   }
   if (const Node* v = integ.get("exact_linear"))
     o.exact_linear = boolean(*v, integ.name("exact_linear"));
@@ -420,6 +463,7 @@ void Reader::read_network(const Node& net) {
   const Node& agents = nm.need("agents", "a list of agents (- id: ...)");
   if (!agents.is_seq() || agents.seq.empty())
     bad(agents, nm.name("agents"), "a non-empty list of agents (- id: ...)");
+  check_count(agents, "network.agents", "agents");
   std::mt19937_64 rng(s_.seed);
   for (std::size_t k = 0; k < agents.seq.size(); ++k) {
     const Node& a = agents.seq[k];
@@ -659,6 +703,7 @@ void Reader::read_problem(const Node& prob) {
   if (!cons || cons->is_null()) return;
   if (!cons->is_seq())
     bad(*cons, "problem.constraints", "a list of constraints (- name: ..., terms: ..., rhs: ...)");
+  check_count(*cons, "problem.constraints", "constraints");
   std::map<std::string, Loc> names;
   for (std::size_t k = 0; k < cons->seq.size(); ++k) {
     const Node& c = cons->seq[k];
@@ -884,11 +929,16 @@ bool is_reference_override(const Override& o) {
 }  // namespace
 
 Spec load_config(const std::string& path, std::vector<Override>& overrides,
-                 const std::string& out_dir) {
+                 const std::string& out_dir, const LoadOptions& options) {
   Spec spec;
   spec.config_path = path;
+  spec.limits = options.limits;
   const std::string cwd = ".";
-  Node root = load_yaml_file(path);
+  auto read_file = [&](const std::string& file, const Loc* ref) {
+    if (options.read_file) return options.read_file(file, ref);
+    return load_yaml_file(file, ref, options.limits.max_file_bytes);
+  };
+  Node root = read_file(path, nullptr);
   if (!root.is_map())
     throw InputError(root.loc,
                      "config: expected a mapping with network, problem, simulation, ..., got " +
@@ -906,7 +956,7 @@ Spec load_config(const std::string& path, std::vector<Override>& overrides,
       const std::string file =
           p.is_absolute() ? p.string() : (fs::path(v->dir) / p).lexically_normal().string();
       Loc ref = v->loc;
-      *v = load_yaml_file(file, &ref);
+      *v = read_file(file, &ref);
       if (!v->is_map())
         throw InputError(v->loc, std::string(key) + " file " + file + ": expected a mapping, got " +
                                      v->describe());

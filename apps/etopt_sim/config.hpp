@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -21,6 +22,7 @@
 #include "etopt/ladrc_observer.hpp"
 #include "etopt/trigger.hpp"
 #include "expression.hpp"
+#include "limits.hpp"
 #include "tree.hpp"
 
 namespace etopt_sim {
@@ -106,6 +108,11 @@ struct SimulationSpec {
   bool physical = true;
   TriggerSpec trigger;
   double rel_tol = 1e-8, abs_tol = 1e-10, event_tol = 1e-12, max_dt = 0.0;
+  double state_bound = 0.0;         ///< divergence bound on |y|, |mu|, |x|; 0: auto
+  double max_broadcast_rate = 0.0;  ///< per agent and unit of time; 0: auto, < 0: off
+  /// Plant right-hand-side evaluations one agent may need for the whole run (projected from
+  /// its pace) before the stepper is said not to make progress; <= 0: no limit.
+  double max_evaluations = 1e9;
   bool exact_linear = true;  ///< linear plants propagated in closed form between kinks
   bool predict_roots = true;
   int threads = 1;
@@ -114,7 +121,8 @@ struct SimulationSpec {
 
 struct Spec {
   std::string config_path;
-  Node tree;  ///< the effective config (overrides applied, network/problem inlined, unmerged)
+  Limits limits;  ///< in force for this run (--force lifts them)
+  Node tree;      ///< the effective config (overrides applied, network/problem inlined, unmerged)
   std::uint64_t seed = 1;
   SimulationSpec sim;
   std::string output_dir;    ///< resolved (relative to the config file, or --out)
@@ -138,9 +146,17 @@ struct Spec {
   }
 };
 
+/// How load_config reads its files.
+struct LoadOptions {
+  Limits limits;  ///< size limits (--force: Limits::none())
+  /// Reads one YAML file (the config, or a network / problem file it names) into a tree.
+  /// Empty: load_yaml_file with limits.max_file_bytes. The fuzz target serves in-memory text.
+  std::function<Node(const std::string& path, const Loc* referenced_from)> read_file;
+};
+
 /// Reads and validates. `out_dir` (from --out, may be empty) overrides output.dir.
 Spec load_config(const std::string& path, std::vector<Override>& overrides,
-                 const std::string& out_dir);
+                 const std::string& out_dir, const LoadOptions& options = {});
 
 /// YAML plain scalar that is a number (YAML 1.2 core schema: 1, -2.5, 1e-3, .inf, .nan).
 bool parse_number(const std::string& text, double& out);

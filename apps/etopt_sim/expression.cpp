@@ -118,6 +118,33 @@ double Expression::operator()(double x_value, double t_value, double z_value) co
   return v;
 }
 
+double Expression::run_value(double x_value, double t_value, double z_value,
+                             const std::string& who) const {
+  Impl& im = *impl_;
+  im.x = x_value;
+  im.t = t_value;
+  im.z = z_value;
+  double v;
+  try {
+    v = im.parser.Eval();
+  } catch (const mu::Parser::exception_type& err) {
+    throw InputError(im.loc, im.what + " = \"" + im.text + "\": cannot evaluate: " + err.GetMsg());
+  }
+  if (!std::isfinite(v)) {
+    std::string at;
+    if (im.used & x) at += " x = " + fmt(x_value);
+    if (im.used & z) at += std::string(at.empty() ? "" : ",") + " z = " + fmt(z_value);
+    throw ExpressionFailure(
+        im.loc.text() + ": " + im.what + " = \"" + im.text + "\" is " + fmt(v) +
+            (at.empty() ? "" : " at" + at) +
+            (std::isfinite(t_value) ? (at.empty() ? " at t = " : ", t = ") + fmt(t_value) : "") +
+            "; likely cause: the state left the expression's domain or diverges (an unstable "
+            "plant the observer cannot hold, eps too large, or y diverging)",
+        who, t_value, im.loc);
+  }
+  return v;
+}
+
 namespace {
 
 /// Recursive descent over the expression text, tracking the affine form c0 + c1 x of every

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "etopt/error.hpp"
 #include "tree.hpp"
 
 namespace etopt_sim {
@@ -32,6 +33,10 @@ class Expression {
 
   /// The value at (x, t, z); unused variables are ignored. Throws InputError if not finite.
   double operator()(double x_value, double t_value, double z_value = 0.0) const;
+  /// The same during a run: a non-finite value is a numerical failure of agent `who` at time
+  /// t_value (ExpressionFailure), not an input error - the state has left the expression's
+  /// domain or diverged.
+  double run_value(double x_value, double t_value, double z_value, const std::string& who) const;
   /// The value of an expression with no variables.
   double constant() const { return (*this)(0.0, 0.0, 0.0); }
 
@@ -48,6 +53,17 @@ class Expression {
  private:
   struct Impl;
   std::shared_ptr<Impl> impl_;
+};
+
+/// A non-finite value of an expression during a run (exit status 3). loc() is the expression's.
+class ExpressionFailure : public etopt::numerical_failure {
+ public:
+  ExpressionFailure(const std::string& message, std::string who, double time, Loc loc)
+      : etopt::numerical_failure(message, std::move(who), time), loc_(std::move(loc)) {}
+  const Loc& loc() const noexcept { return loc_; }
+
+ private:
+  Loc loc_;
 };
 
 /// Names that cannot be params: the variables and muparser's functions and constants.

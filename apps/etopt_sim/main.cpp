@@ -1,26 +1,47 @@
 // etopt_sim - simulate distributed constrained optimisation by uncertain agents with
 // event-triggered communication (the etopt library) from YAML files; see docs/config.md.
 //
-//   etopt_sim CONFIG.yaml [--out DIR] [--set key.path=value ...] [--validate] [--quiet]
+//   etopt_sim CONFIG.yaml [--out DIR] [--set key.path=value ...] [--validate] [--quiet] [--force]
 //
-// Exit status: 0 success, 2 invalid input, 3 numerical failure, 1 anything else.
+// Exit status: 0 success, 2 invalid input (or above a size limit), 3 numerical failure,
+// 130 / 143 interrupted by SIGINT / SIGTERM, 1 anything else (output errors, ...).
+#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
 #include "config.hpp"
 #include "etopt/error.hpp"
 #include "etopt/version.hpp"
+#include "output.hpp"
 #include "simulate.hpp"
 
 namespace {
 
 constexpr int exit_ok = 0, exit_other = 1, exit_input = 2, exit_numerical = 3;
+
+volatile std::sig_atomic_t interrupt_signal = 0;
+
+extern "C" void on_interrupt(int sig) {
+  interrupt_signal = sig;
+}
+
+/// SIGINT / SIGTERM set a flag that the run polls at every sample and broadcast; the handler
+/// is reset by its first call (SA_RESETHAND), so a second signal ends the process at once.
+void install_interrupt_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
 
 void report(const char* kind, const std::string& what) {
   std::fprintf(stderr, "etopt_sim: %s%s\n", kind, what.c_str());
@@ -37,7 +58,7 @@ int main(int argc, char** argv) {
       "etopt_sim"};
   std::string config, out_dir;
   std::vector<std::string> sets;
-  bool validate = false, quiet = false;
+  bool validate = false, quiet = false, force = false;
   app.add_option("config", config, "config.yaml (it names network.yaml and problem.yaml)")
       ->required();
   app.add_option("--out", out_dir,
@@ -51,10 +72,14 @@ int main(int argc, char** argv) {
                "check everything, print n, m, rank, rho(C^T C), M_lo, M_hi, the admissible gamma "
                "bound, gamma / r_min, the KKT optimum and the warnings; write nothing");
   app.add_flag("--quiet,-q", quiet, "no closing summary line, no warnings or progress on stderr");
+  app.add_flag("--force", force,
+               "lift the size limits (64 MB per YAML file, 250000 agents or constraints, 2 GB of "
+               "estimated CSV output)");
   app.set_version_flag("--version", "etopt_sim " ETOPT_VERSION_STRING);
   app.footer(
-      "Exit status: 0 success, 2 invalid input (FILE:LINE:COLUMN: message), 3 numerical "
-      "failure, 1 anything else.");
+      "Exit status: 0 success, 2 invalid input (FILE:LINE:COLUMN: message) or above a size "
+      "limit, 3 numerical failure, 130 / 143 interrupted (SIGINT / SIGTERM), 1 anything else "
+      "(output errors, ...).");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -66,7 +91,9 @@ int main(int argc, char** argv) {
     std::vector<etopt_sim::Override> overrides;
     for (const auto& s : sets)
       overrides.push_back(etopt_sim::parse_override(s));
-    const etopt_sim::Spec spec = etopt_sim::load_config(config, overrides, out_dir);
+    etopt_sim::LoadOptions load;
+    if (force) load.limits = etopt_sim::Limits::none();
+    const etopt_sim::Spec spec = etopt_sim::load_config(config, overrides, out_dir, load);
     if (validate) {
       etopt_sim::validate(spec, std::cout);
       return exit_ok;
@@ -74,8 +101,14 @@ int main(int argc, char** argv) {
     etopt_sim::RunOptions options;
     options.quiet = quiet;
     options.progress = ::isatty(STDERR_FILENO) != 0;
+    options.interrupt = &interrupt_signal;
+    install_interrupt_handlers();
     etopt_sim::run(spec, options);
     return exit_ok;
+  } catch (const etopt_sim::Interrupted& e) {
+    report("", std::string(e.what()) + " at t = " + etopt_sim::format_number(e.time()) +
+                   " s; the partial outputs are .part files, summary.json says \"interrupted\"");
+    return e.signal() > 0 ? 128 + e.signal() : exit_other;
   } catch (const etopt_sim::InputError& e) {
     report("", e.what());
     return exit_input;
@@ -85,6 +118,12 @@ int main(int argc, char** argv) {
   } catch (const etopt::numerical_failure& e) {
     report("numerical failure: ", e.what());
     return exit_numerical;
+  } catch (const etopt_sim::OutputError& e) {
+    report("output error: ", e.what());
+    return exit_other;
+  } catch (const std::bad_alloc&) {
+    report("error: ", "out of memory");
+    return exit_other;
   } catch (const std::exception& e) {
     report("error: ", e.what());
     return exit_other;

@@ -6,11 +6,12 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <stdexcept>
 
 #include "config.hpp"
+
+#include <unistd.h>
 
 namespace etopt_sim {
 
@@ -20,8 +21,27 @@ namespace {
 
 constexpr std::size_t flush_size = 1 << 20;
 
-[[noreturn]] void io_error(const std::string& what, const std::string& path) {
-  throw std::runtime_error(what + " '" + path + "': " + std::strerror(errno));
+[[noreturn]] void io_error(const std::string& what, const std::string& path, int err = errno) {
+  throw OutputError(what + " '" + path + "': " + std::strerror(err));
+}
+
+/// Writes size bytes; throws OutputError naming path on a short write.
+void write_all(std::FILE* f, const char* data, std::size_t size, const std::string& path) {
+  errno = 0;
+  if (size > 0 && std::fwrite(data, 1, size, f) != size)
+    io_error("cannot write", path, errno ? errno : EIO);
+}
+
+/// fflush + fsync + fclose, each checked (a full disk may show only at one of them).
+void close_checked(std::FILE*& f, const std::string& path) {
+  std::FILE* g = f;
+  f = nullptr;
+  errno = 0;
+  int err = 0;
+  if (std::fflush(g) != 0 || std::ferror(g)) err = errno ? errno : EIO;
+  if (!err && ::fsync(::fileno(g)) != 0 && errno != EINVAL && errno != EROFS) err = errno;
+  if (std::fclose(g) != 0 && !err) err = errno ? errno : EIO;
+  if (err) io_error("cannot write", path, err);
 }
 
 void append_number(std::string& out, double v) {
@@ -72,12 +92,7 @@ CsvFile& CsvFile::operator=(CsvFile&& other) noexcept {
 }
 
 CsvFile::~CsvFile() {
-  if (file_) {
-    try {
-      abandon();
-    } catch (...) {
-    }
-  }
+  abandon();
 }
 
 CsvFile& CsvFile::field(double v) {
@@ -100,25 +115,35 @@ void CsvFile::end_row() {
 
 void CsvFile::flush() {
   if (!file_) return;
-  if (!buffer_.empty() && std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size())
-    io_error("cannot write", path_ + ".part");
+  write_all(file_, buffer_.data(), buffer_.size(), path_ + ".part");
   buffer_.clear();
 }
 
-void CsvFile::commit() {
-  flush();
-  if (std::fclose(file_) != 0) {
-    file_ = nullptr;
-    io_error("cannot write", path_ + ".part");
+void CsvFile::finish() {
+  if (!file_) return;
+  try {
+    flush();
+  } catch (...) {
+    abandon();
+    throw;
   }
-  file_ = nullptr;
+  close_checked(file_, path_ + ".part");
+}
+
+void CsvFile::publish() {
   const std::string part = path_ + ".part";
   if (std::rename(part.c_str(), path_.c_str()) != 0) io_error("cannot rename to", path_);
 }
 
-void CsvFile::abandon() {
+void CsvFile::unpublish() noexcept {
+  const std::string part = path_ + ".part";
+  std::rename(path_.c_str(), part.c_str());
+}
+
+void CsvFile::abandon() noexcept {
   if (!file_) return;
-  flush();
+  if (!buffer_.empty()) std::fwrite(buffer_.data(), 1, buffer_.size(), file_);
+  buffer_.clear();
   std::fclose(file_);
   file_ = nullptr;
 }
@@ -133,27 +158,46 @@ void prepare_output_dir(const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
-    throw std::runtime_error("cannot create the output folder '" + dir +
-                             "': " + (ec ? ec.message() : "not a directory"));
+    throw OutputError("cannot create the output folder '" + dir +
+                      "': " + (ec ? ec.message() : "not a directory"));
   for (const auto& name : output_files()) {
     for (const std::string& p :
          {(fs::path(dir) / name).string(), (fs::path(dir) / name).string() + ".part"}) {
       fs::remove(p, ec);
-      if (ec) throw std::runtime_error("cannot remove the old output '" + p + "': " + ec.message());
+      if (ec) throw OutputError("cannot remove the old output '" + p + "': " + ec.message());
     }
   }
 }
 
-void write_json_file(const std::string& path, const nlohmann::ordered_json& j) {
+void write_json_part(const std::string& path, const nlohmann::ordered_json& j) {
   const std::string part = path + ".part";
-  {
-    std::ofstream out(part, std::ios::binary | std::ios::trunc);
-    if (!out) io_error("cannot create", part);
-    out << j.dump(2) << '\n';
-    out.flush();
-    if (!out) io_error("cannot write", part);
+  std::FILE* f = std::fopen(part.c_str(), "wb");
+  if (!f) io_error("cannot create", part);
+  try {
+    // Non-finite numbers cannot occur in JSON; nlohmann writes them as null.
+    const std::string text =
+        j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
+    write_all(f, text.data(), text.size(), part);
+    close_checked(f, part);
+  } catch (...) {
+    if (f) std::fclose(f);
+    std::remove(part.c_str());
+    throw;
   }
-  if (std::rename(part.c_str(), path.c_str()) != 0) io_error("cannot rename to", path);
+}
+
+void publish_json(const std::string& path) {
+  const std::string part = path + ".part";
+  if (std::rename(part.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    std::remove(part.c_str());
+    io_error("cannot rename to", path, err);
+  }
+}
+
+void write_json_file(const std::string& path, const nlohmann::ordered_json& j) {
+  write_json_part(path, j);
+  publish_json(path);
 }
 
 nlohmann::ordered_json tree_to_json(const Node& n) {

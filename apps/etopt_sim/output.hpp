@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,6 +17,13 @@
 #include "tree.hpp"
 
 namespace etopt_sim {
+
+/// An output file or folder cannot be created, written or renamed (a full disk, a read-only
+/// folder, ...): exit status 1.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Shortest round-trip text of v; "nan", "inf", "-inf" for the non-finite values.
 std::string format_number(double v);
@@ -34,10 +42,15 @@ class CsvFile {
   CsvFile& field(double v);
   CsvFile& field(std::string_view s);
   void end_row();
-  /// Flushes, closes and renames PATH.part to PATH.
-  void commit();
-  /// Flushes and closes, leaving PATH.part (a failed run).
-  void abandon();
+  /// Flushes, syncs and closes PATH.part; throws OutputError if any of it fails (nothing is
+  /// renamed, so a write error never leaves a file that looks complete).
+  void finish();
+  /// Renames the finished PATH.part to PATH.
+  void publish();
+  /// Renames PATH back to PATH.part (a later step of the commit failed).
+  void unpublish() noexcept;
+  /// Flushes and closes, leaving PATH.part (a failed run); never throws.
+  void abandon() noexcept;
   const std::string& path() const { return path_; }
 
  private:
@@ -57,8 +70,12 @@ void prepare_output_dir(const std::string& dir);
 /// The output file names, in the order they are written.
 const std::vector<std::string>& output_files();
 
-/// Writes j to path atomically (path.part, then rename).
+/// Writes j to path atomically (path.part, then rename). On failure path is untouched and
+/// path.part is removed.
 void write_json_file(const std::string& path, const nlohmann::ordered_json& j);
+/// The two halves of write_json_file: write (and sync) path.part, then rename it to path.
+void write_json_part(const std::string& path, const nlohmann::ordered_json& j);
+void publish_json(const std::string& path);
 
 /// The config tree as JSON: numbers, booleans and null where the YAML says so, else strings.
 nlohmann::ordered_json tree_to_json(const Node& n);

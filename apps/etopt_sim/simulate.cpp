@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,11 +42,32 @@ bool threshold_family(etopt::TriggerRule r) {
          r == etopt::TriggerRule::mixed;
 }
 
-etopt::Cost make_cost(const CostSpec& c) {
+/// who: the agent id (named by a numerical failure when f or f' is not finite in the run).
+etopt::Cost make_cost(const CostSpec& c, const std::string& who) {
   if (c.quadratic) return etopt::Cost::quadratic(c.a, c.b, c.c);
   const Expression f = c.f, df = c.df;
-  return etopt::Cost::smooth([f](double z) { return f(0.0, 0.0, z); },
-                             [df](double z) { return df(0.0, 0.0, z); }, {c.lo, c.hi});
+  constexpr double no_time = std::numeric_limits<double>::quiet_NaN();
+  return etopt::Cost::smooth([f, who](double z) { return f.run_value(0.0, no_time, z, who); },
+                             [df, who](double z) { return df.run_value(0.0, no_time, z, who); },
+                             {c.lo, c.hi});
+}
+
+/// Runs fn; a non-finite expression value while the model is built (the KKT solve, curvature
+/// sampling) is an input error at that expression, not a numerical failure of the run.
+template <class F>
+auto at_build(F&& fn) -> decltype(fn()) {
+  try {
+    return fn();
+  } catch (const ExpressionFailure& e) {
+    std::string msg = e.what();
+    const std::string prefix = e.loc().text() + ": ";
+    if (msg.rfind(prefix, 0) == 0) msg = msg.substr(prefix.size());
+    const auto cut = msg.find("; likely cause");
+    if (cut != std::string::npos) msg = msg.substr(0, cut);
+    throw InputError(e.loc(), msg +
+                                  " while the model is built; expected an expression that is "
+                                  "finite on the whole real line");
+  }
 }
 
 /// Samples f'' of an expression cost against its stated bounds (the library's check, run on
@@ -60,7 +82,10 @@ void check_curvature(const Spec& spec, const CostSpec& c, const Loc& loc, const 
   o.curvature_sample_lo = spec.curvature_sample_lo;
   o.curvature_sample_hi = spec.curvature_sample_hi;
   try {
-    etopt::Problem probe({make_cost(c)}, C, Eigen::VectorXd::Zero(1), o, {id}, {"probe"});
+    at_build([&] {
+      etopt::Problem probe({make_cost(c, id)}, C, Eigen::VectorXd::Zero(1), o, {id}, {"probe"});
+      return 0;
+    });
   } catch (const etopt::invalid_model& e) {
     std::string msg = e.what();
     if (msg.rfind(id + ": ", 0) == 0) msg = msg.substr(id.size() + 2);
@@ -69,6 +94,100 @@ void check_curvature(const Spec& spec, const CostSpec& c, const Loc& loc, const 
                               "]); expected bounds that hold there");
   }
 }
+
+std::string signal_name(int sig) {
+  switch (sig) {
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+    case 0:
+      return "the run budget";
+    default:
+      return "signal " + std::to_string(sig);
+  }
+}
+
+/// Watches the plants' right-hand sides during a run (they are the only code that runs while
+/// the physical layer is stepped, between the driver's callbacks): polls the interrupt flag,
+/// and stops a stepper that cannot make progress - one whose pace, measured over windows of
+/// evaluations, would need more than max_evaluations right-hand-side evaluations of one agent
+/// to reach t_end (a stiff plant, eps too small for the tolerances or max_dt).
+struct RunGuard {
+  const volatile std::sig_atomic_t* interrupt = nullptr;
+  double t_end = 0.0;
+  double max_evaluations = 0.0;  ///< per agent over the run; <= 0: no check
+  std::size_t budget = 0;        ///< all agents together (the fuzzer); 0: none
+  mutable std::atomic<std::size_t> total{0};
+};
+
+/// One agent's counter, shared by the copies of its plant's rate function.
+class EvalMonitor {
+ public:
+  EvalMonitor(const RunGuard* guard, std::string who, double eps)
+      : guard_(guard), who_(std::move(who)), eps_(eps) {}
+  void operator()(double t) {
+    max_t_ = std::max(max_t_, t);
+    if ((++count_ & (poll_every - 1)) == 0) poll();
+  }
+  void set_tolerances(double rel_tol, double abs_tol, double max_dt) {
+    rel_tol_ = rel_tol, abs_tol_ = abs_tol, max_dt_ = max_dt;
+  }
+
+ private:
+  static constexpr std::size_t poll_every = std::size_t{1} << 14;
+  static constexpr std::size_t window = std::size_t{1} << 17;
+  void poll() {
+    if (!guard_) return;
+    if (guard_->interrupt && *guard_->interrupt) {
+      const int sig = static_cast<int>(*guard_->interrupt);
+      throw Interrupted(sig, max_t_, "interrupted by " + signal_name(sig));
+    }
+    if (guard_->budget && guard_->total.fetch_add(poll_every) + poll_every > guard_->budget)
+      throw Interrupted(0, max_t_, "evaluation budget reached");
+    if (!(guard_->max_evaluations > 0)) return;
+    if (window_count_ == 0) {
+      window_count_ = count_, window_t_ = max_t_;
+      return;
+    }
+    const std::size_t evaluations = count_ - window_count_;
+    if (evaluations < window) return;
+    const double advanced = max_t_ - window_t_;
+    const double projected = advanced > 0
+                                 ? static_cast<double>(evaluations) * guard_->t_end / advanced
+                                 : std::numeric_limits<double>::infinity();
+    if (projected > guard_->max_evaluations) {
+      std::ostringstream os;
+      os.precision(6);
+      os << who_ << ": the stepper cannot make progress near t = " << max_t_ << ": " << evaluations
+         << " evaluations of the plant advanced t by only " << advanced << " s, about " << projected
+         << " would be needed to reach t_end = " << guard_->t_end
+         << " (limit simulation.integrator.max_evaluations = " << guard_->max_evaluations
+         << "); likely cause: ";
+      if (rel_tol_ < 1e-14 && abs_tol_ < 1e-14) {
+        os << "tolerances too tight for double precision (rel_tol = " << rel_tol_
+           << ", abs_tol = " << abs_tol_ << "; use rel_tol >= 1e-14)";
+      } else {
+        os << "eps = " << eps_ << " too small for the tolerances (rel_tol = " << rel_tol_
+           << ", abs_tol = " << abs_tol_ << ")";
+        if (max_dt_ > 0) os << " or max_dt = " << max_dt_;
+        os << ", or a stiff plant (the explicit stepper needs steps of about eps)";
+      }
+      throw etopt::numerical_failure(os.str(), who_, max_t_);
+    }
+    window_count_ = count_, window_t_ = max_t_;
+  }
+
+  const RunGuard* guard_;
+  std::string who_;
+  double eps_;
+  double rel_tol_ = 0.0, abs_tol_ = 0.0, max_dt_ = 0.0;
+  std::size_t count_ = 0, window_count_ = 0;
+  double max_t_ = -std::numeric_limits<double>::infinity();
+  double window_t_ = 0.0;
+};
 
 /// Everything built from the spec.
 struct Model {
@@ -82,7 +201,7 @@ struct Model {
   std::vector<std::string> warnings;  ///< spec warnings + driver warnings
 };
 
-Model build(const Spec& spec) {
+Model build(const Spec& spec, const RunGuard* guard = nullptr) {
   Model model;
   const int n = spec.n(), m = spec.m();
   std::vector<std::string> ids, names;
@@ -97,7 +216,7 @@ Model build(const Spec& spec) {
     const auto& c = spec.costs[static_cast<std::size_t>(i)];
     check_curvature(spec, c, c.curvature_loc, ids[static_cast<std::size_t>(i)],
                     "problem.costs." + ids[static_cast<std::size_t>(i)]);
-    costs.push_back(make_cost(c));
+    costs.push_back(make_cost(c, ids[static_cast<std::size_t>(i)]));
   }
   etopt::SparseMatrix C(m, n);
   std::vector<Eigen::Triplet<double>> trip;
@@ -116,7 +235,10 @@ Model build(const Spec& spec) {
   po.curvature_sample_hi = spec.curvature_sample_hi;
   std::optional<etopt::Problem> problem;
   try {
-    problem.emplace(std::move(costs), C, d, po, ids, names);
+    at_build([&] {
+      problem.emplace(std::move(costs), C, d, po, ids, names);
+      return 0;
+    });
   } catch (const etopt::invalid_model& e) {
     const std::string msg = e.what();
     for (const auto& c : spec.constraints)
@@ -214,9 +336,14 @@ Model build(const Spec& spec) {
         linear = etopt::LinearCoefficients{pa->second, a.plant.b, pa->second + da->second, gain};
     }
     if (linear) ++model.linear_plants;
-    Plant plant([p](double x, double t) { return p(x, t); }, a.plant.b,
-                [p, dp, w, gain](double x, double u, double t) {
-                  return p(x, t) + dp(x, t) + gain * u + w(0.0, t);
+    const std::string who = a.id;
+    auto monitor = std::make_shared<EvalMonitor>(guard, who, a.observer.eps);
+    monitor->set_tolerances(spec.sim.rel_tol, spec.sim.abs_tol, spec.sim.max_dt);
+    Plant plant([p, who](double x, double t) { return p.run_value(x, t, 0.0, who); }, a.plant.b,
+                [p, dp, w, gain, who, monitor](double x, double u, double t) {
+                  (*monitor)(t);
+                  return p.run_value(x, t, 0.0, who) + dp.run_value(x, t, 0.0, who) + gain * u +
+                         w.run_value(0.0, t, 0.0, who);
                 },
                 a.plant.lipschitz, a.plant.rho_b, linear);
     etopt::LadrcObserver<double> observer(a.observer, "agent " + a.id + ": observer");
@@ -235,6 +362,8 @@ Model build(const Spec& spec) {
   opt.predict_roots = spec.sim.predict_roots;
   opt.integrator.exact_linear = spec.sim.exact_linear;
   opt.threads = spec.sim.threads;
+  opt.state_bound = spec.sim.state_bound;
+  opt.max_broadcast_rate = spec.sim.max_broadcast_rate;
   model.driver = std::make_unique<DriverType>(std::move(*problem), std::move(graph),
                                               std::move(*trigger), std::move(agents), opt);
   for (const auto& sc : spec.scenario) {
@@ -249,7 +378,8 @@ Model build(const Spec& spec) {
       case ScenarioSpec::Kind::cost:
         check_curvature(spec, sc.cost, sc.cost.loc, ids[static_cast<std::size_t>(sc.index)],
                         sc.name + ": the new cost of " + ids[static_cast<std::size_t>(sc.index)]);
-        change = etopt::ScenarioChange::cost_change(sc.at, sc.index, make_cost(sc.cost));
+        change = etopt::ScenarioChange::cost_change(
+            sc.at, sc.index, make_cost(sc.cost, ids[static_cast<std::size_t>(sc.index)]));
         break;
       case ScenarioSpec::Kind::disconnect: {
         std::vector<etopt::Index> list(sc.agents.begin(), sc.agents.end());
@@ -351,29 +481,51 @@ class Recorder : public etopt::NullObserver {
   }
 
   void on_sample(double t, etopt::SampleView& v) {
+    poll(t);
+    const bool physical = spec_.sim.physical;
     for (int i = 0; i < spec_.n(); ++i) {
       if (!spec_.traced[static_cast<std::size_t>(i)]) continue;
       const auto s = v.agent(i);
-      traces_.field(t).field(spec_.agents[static_cast<std::size_t>(i)].id);
+      const std::string& id = spec_.agents[static_cast<std::size_t>(i)].id;
+      // The last line of defence: no non-finite number reaches the files (physical: false
+      // writes nan for u, e_hat, ebar_hat by definition).
+      check(id, "y", s.y, t);
+      check(id, "y_tilde", s.y_tilde, t);
+      if (physical) {
+        check(id, "x", s.x, t);
+        check(id, "u", s.u, t);
+        check(id, "e_hat", s.e_hat, t);
+        check(id, "ebar_hat", s.ebar_hat, t);
+      }
+      traces_.field(t).field(id);
       traces_.field(s.x).field(s.y).field(s.y_tilde).field(s.u).field(s.e_hat).field(s.ebar_hat);
       traces_.end_row();
     }
     for (int l = 0; l < spec_.m(); ++l) {
-      multipliers_.field(t).field(spec_.constraints[static_cast<std::size_t>(l)].name);
-      multipliers_.field(v.mu(l)).field(v.mu_tilde(l));
+      const std::string& name = spec_.constraints[static_cast<std::size_t>(l)].name;
+      const double mu = v.mu(l), mu_tilde = v.mu_tilde(l);
+      check(name, "mu", mu, t);
+      check(name, "mu_tilde", mu_tilde, t);
+      multipliers_.field(t).field(name).field(mu).field(mu_tilde);
       multipliers_.end_row();
     }
     last_t_ = t;
+    reached_ = std::max(reached_, t);
     ++samples_;
     progress_.update(t, broadcasts_);
+    if (options_.max_samples && samples_ >= options_.max_samples)
+      throw Interrupted(0, reached_, "sample budget reached");
   }
   void on_broadcast(const etopt::Broadcast& b) {
-    events_.field(b.t)
-        .field(spec_.name_of(static_cast<int>(b.agent)))
-        .field(etopt::to_string(b.cause))
-        .field(b.value);
+    poll(b.t);
+    const std::string& name = spec_.name_of(static_cast<int>(b.agent));
+    check(name, "the broadcast value", b.value, b.t);
+    events_.field(b.t).field(name).field(etopt::to_string(b.cause)).field(b.value);
     events_.end_row();
+    reached_ = std::max(reached_, b.t);
     ++broadcasts_;
+    if (options_.max_broadcasts && broadcasts_ >= options_.max_broadcasts)
+      throw Interrupted(0, reached_, "broadcast budget reached");
   }
   void on_warning(const std::string& w) {
     if (std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end()) warnings_.push_back(w);
@@ -399,18 +551,38 @@ class Recorder : public etopt::NullObserver {
     scenario_errors_.push_back(e);
   }
 
-  void commit() {
+  /// Flushes, syncs and closes the CSV files (still .part); throws OutputError on a write error.
+  void finish() {
     progress_.clear();
-    traces_.commit();
-    multipliers_.commit();
-    events_.commit();
+    traces_.finish();
+    multipliers_.finish();
+    events_.finish();
   }
-  void abandon() {
+  /// Renames the finished files to their final names (all or none).
+  void publish() {
+    CsvFile* files[] = {&traces_, &multipliers_, &events_};
+    std::size_t done = 0;
+    try {
+      for (; done < 3; ++done)
+        files[done]->publish();
+    } catch (...) {
+      while (done > 0)
+        files[--done]->unpublish();
+      throw;
+    }
+  }
+  void unpublish() noexcept {
+    traces_.unpublish();
+    multipliers_.unpublish();
+    events_.unpublish();
+  }
+  void abandon() noexcept {
     progress_.clear();
     traces_.abandon();
     multipliers_.abandon();
     events_.abandon();
   }
+  double time_reached() const { return reached_; }
   const std::vector<std::string>& warnings() const { return warnings_; }
   const Json& scenario_errors() const { return scenario_errors_; }
   double last_sample_time() const { return last_t_; }
@@ -425,7 +597,25 @@ class Recorder : public etopt::NullObserver {
   std::vector<std::string> warnings_;
   Json scenario_errors_ = Json::array();
   double last_t_ = std::numeric_limits<double>::quiet_NaN();
+  double reached_ = 0.0;
   std::size_t samples_ = 0, broadcasts_ = 0;
+
+  void poll(double t) {
+    if (options_.interrupt && *options_.interrupt) {
+      const int sig = static_cast<int>(*options_.interrupt);
+      throw Interrupted(sig, std::max(reached_, t),
+                        std::string("interrupted by ") + signal_name(sig));
+    }
+  }
+  static void check(const std::string& who, const char* what, double v, double t) {
+    if (std::isfinite(v)) return;
+    std::ostringstream os;
+    os.precision(17);
+    os << who << ": " << what << " = " << v << " at t = " << t
+       << " is not finite; likely cause: a diverging or unstable state that the library's "
+          "checks did not catch (lower gamma or cost_scale, or set simulation.state_bound)";
+    throw etopt::numerical_failure(os.str(), who, t);
+  }
 };
 
 Json params_json(const Spec& spec) {
@@ -512,7 +702,7 @@ void validate(const Spec& spec, std::ostream& out) {
       if (ts.rule != etopt::TriggerRule::decentralized)
         out << "  threshold = " << fmt(ts.threshold) << "\n";
   }
-  const auto& opt = drv.optimum();
+  const auto& opt = at_build([&]() -> const etopt::KktSolution& { return drv.optimum(); });
   std::vector<std::string> ids, names;
   for (const auto& a : spec.agents)
     ids.push_back(a.id);
@@ -536,30 +726,43 @@ void validate(const Spec& spec, std::ostream& out) {
     out << "physical layer: off (simulation.physical: false)\n";
   if (!spec.scenario.empty()) out << "scenario: " << spec.scenario.size() << " timed change(s)\n";
   out << "output: " << spec.output_dir << " (not written: --validate)\n";
+  const OutputEstimate estimate = estimate_outputs(spec, model.gamma);
+  out << "estimated output: " << estimate.describe();
+  if (spec.limits.max_output_bytes > 0)
+    out << " (limit " << format_bytes(spec.limits.max_output_bytes) << ")";
+  out << "\n";
   out << "warnings: " << model.warnings.size() << "\n";
   for (const auto& w : model.warnings)
     out << "  - " << w << "\n";
+  check_output_size(spec, estimate);
 }
 
 void run(const Spec& spec, const RunOptions& options) {
   const auto start = Clock::now();
   const std::string dir = spec.output_dir;
   const std::string summary_path = (fs::path(dir) / "summary.json").string();
-  prepare_output_dir(dir);
-  write_json_file(summary_path, summary_head(spec, nullptr));
+  RunGuard guard;
+  guard.interrupt = options.interrupt;
+  guard.t_end = spec.sim.t_end;
+  guard.max_evaluations = spec.sim.max_evaluations;
+  guard.budget = options.max_evaluations;
   Model model;
   std::unique_ptr<Recorder> rec;
-  auto fail = [&](const std::string& reason, int exit_code, const etopt::numerical_failure* nf) {
-    if (rec) rec->abandon();
+  bool prepared = false;
+  auto base_summary = [&](const char* status, const std::string& reason, int exit_code) {
     Json j = summary_head(spec, model.driver ? &model : nullptr);
-    j["status"] = "failed";
+    j["status"] = status;
     j["reason"] = reason;
     j["exit_code"] = exit_code;
-    if (nf) {
-      j["failed_who"] = nf->who();
-      j["failed_at"] = nf->time();
+    return j;
+  };
+  // Ends a run that did not complete: the CSVs stay .part, summary.json says why.
+  auto close_failed = [&](Json j) {
+    if (rec) rec->abandon();
+    if (rec) {
+      j["last_sample_time"] = rec->last_sample_time();
+      if (!j.contains("time_reached")) j["time_reached"] = rec->time_reached();
     }
-    if (rec) j["last_sample_time"] = rec->last_sample_time();
     std::vector<std::string> warnings = model.warnings;
     if (rec)
       for (const auto& w : rec->warnings())
@@ -570,12 +773,50 @@ void run(const Spec& spec, const RunOptions& options) {
         rec ? Json{"traces.csv.part", "multipliers.csv.part", "events.csv.part"} : Json::array();
     j["config"] = tree_to_json(spec.tree);
     try {
+      if (!prepared) prepare_output_dir(dir);
+      prepared = true;
       write_json_file(summary_path, j);
-    } catch (...) {
+    } catch (const std::exception& e) {
+      // A full disk may not take even the summary: say so; the CSVs are still .part and
+      // summary.json (if any) still says "running".
+      std::fprintf(stderr, "etopt_sim: error: %s; %s is incomplete\n", e.what(), dir.c_str());
     }
   };
+  auto fail = [&](const std::string& reason, int exit_code, const etopt::numerical_failure* nf) {
+    Json j = base_summary("failed", reason, exit_code);
+    if (nf) {
+      j["failed_who"] = nf->who();
+      if (std::isfinite(nf->time()))
+        j["failed_at"] = nf->time();
+      else
+        j["failed_at"] = nullptr;
+    }
+    close_failed(std::move(j));
+  };
   try {
-    model = build(spec);
+    model = build(spec, &guard);
+    // Refused before anything is written (exit 2): the folder keeps what it had.
+    check_output_size(spec, estimate_outputs(spec, model.gamma));
+  } catch (const LimitError&) {
+    throw;
+  } catch (const InputError& e) {
+    fail(std::string("invalid input: ") + e.what(), 2, nullptr);
+    throw;
+  } catch (const etopt::invalid_model& e) {
+    fail(std::string("invalid input: ") + e.what(), 2, nullptr);
+    throw;
+  } catch (const etopt::numerical_failure& e) {
+    fail(std::string("numerical failure: ") + e.what(), 3, &e);
+    throw;
+  } catch (const std::exception& e) {
+    fail(std::string("error: ") + e.what(), 1, nullptr);
+    throw;
+  }
+  bool published = false;
+  try {
+    prepare_output_dir(dir);
+    prepared = true;
+    write_json_file(summary_path, summary_head(spec, &model));
     auto& drv = *model.driver;
     rec = std::make_unique<Recorder>(spec, drv, dir, options);
     drv.run(spec.sim.t_end, spec.sim.output_dt, *rec);
@@ -634,15 +875,26 @@ void run(const Spec& spec, const RunOptions& options) {
     j["params"] = params_json(spec);
     j["outputs"] = Json{"traces.csv", "multipliers.csv", "events.csv"};
     j["config"] = tree_to_json(spec.tree);
-    rec->commit();
+    // Commit: every byte is written and synced (CSVs, then summary.json.part) before the first
+    // rename, so a write error leaves only .part files and the "running" summary.
+    rec->finish();
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     j["wall_seconds"] = wall;
-    write_json_file(summary_path, j);
+    write_json_part(summary_path, j);
+    rec->publish();
+    published = true;
+    publish_json(summary_path);
     if (!options.quiet)
       std::printf(
           "etopt_sim: ok: t_end = %g s, %zu broadcasts, max |y - y*| = %.3g, max |x - y*| = %.3g, "
           "wall %.3g s, output in %s\n",
           spec.sim.t_end, drv.broadcasts_total(), ey, ex, wall, dir.c_str());
+  } catch (const Interrupted& e) {
+    Json j = base_summary("interrupted", e.what(), e.signal() ? 128 + e.signal() : 1);
+    j["signal"] = e.signal() ? Json(signal_name(e.signal())) : Json(nullptr);
+    j["time_reached"] = std::max(e.time(), rec ? rec->time_reached() : 0.0);
+    close_failed(std::move(j));
+    throw;
   } catch (const InputError& e) {
     fail(std::string("invalid input: ") + e.what(), 2, nullptr);
     throw;
@@ -653,7 +905,10 @@ void run(const Spec& spec, const RunOptions& options) {
     fail(std::string("numerical failure: ") + e.what(), 3, &e);
     throw;
   } catch (const std::exception& e) {
-    fail(std::string("error: ") + e.what(), 1, nullptr);
+    if (published) rec->unpublish();
+    fail(
+        std::string(dynamic_cast<const OutputError*>(&e) ? "output error: " : "error: ") + e.what(),
+        1, nullptr);
     throw;
   }
 }

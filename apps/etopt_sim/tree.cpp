@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -128,20 +129,38 @@ std::string directory_of(const std::string& path) {
 
 }  // namespace
 
-Node load_yaml_file(const std::string& path, const Loc* referenced_from) {
-  auto file = std::make_shared<const std::string>(path);
+Node load_yaml_file(const std::string& path, const Loc* referenced_from, std::uintmax_t max_bytes) {
+  std::error_code ec;
+  const bool is_dir = fs::is_directory(path, ec);
   std::ifstream in(path, std::ios::binary);
-  if (!in || fs::is_directory(path)) {
-    const std::string why = fs::is_directory(path) ? "it is a directory" : std::strerror(errno);
+  if (!in || is_dir) {
+    const std::string why = is_dir ? "it is a directory" : std::strerror(errno);
     const std::string msg = "cannot open file '" + path + "': " + why + "; expected a YAML file";
     if (referenced_from) throw InputError(*referenced_from, msg);
     throw InputError(msg);
   }
+  if (max_bytes > 0) {
+    const std::uintmax_t size = fs::file_size(path, ec);
+    if (!ec && size > max_bytes) {
+      const std::string msg = "file '" + path + "' is " + format_bytes(static_cast<double>(size)) +
+                              ", above the input limit of " +
+                              format_bytes(static_cast<double>(max_bytes)) +
+                              " per YAML file (it would take many times that in memory); "
+                              "pass --force to read it anyway";
+      if (referenced_from) throw LimitError(*referenced_from, msg);
+      throw LimitError(msg);
+    }
+  }
   std::ostringstream text;
   text << in.rdbuf();
+  return parse_yaml_document(text.str(), path);
+}
+
+Node parse_yaml_document(const std::string& text, const std::string& path) {
+  auto file = std::make_shared<const std::string>(path);
   YAML::Node root;
   try {
-    root = YAML::Load(text.str());
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw InputError(make_loc(file, e.mark), "YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
@@ -153,6 +172,21 @@ Node load_yaml_file(const std::string& path, const Loc* referenced_from) {
     n.loc.column = 1;
   }
   return n;
+}
+
+std::string format_bytes(double bytes) {
+  char buf[64];
+  if (bytes >= 1e12)
+    std::snprintf(buf, sizeof buf, "%.3g TB", bytes / 1e12);
+  else if (bytes >= 1e9)
+    std::snprintf(buf, sizeof buf, "%.3g GB", bytes / 1e9);
+  else if (bytes >= 1e6)
+    std::snprintf(buf, sizeof buf, "%.3g MB", bytes / 1e6);
+  else if (bytes >= 1e3)
+    std::snprintf(buf, sizeof buf, "%.3g kB", bytes / 1e3);
+  else
+    std::snprintf(buf, sizeof buf, "%.0f bytes", bytes);
+  return buf;
 }
 
 Node parse_yaml_text(const std::string& text, const Loc& loc, const std::string& dir) {

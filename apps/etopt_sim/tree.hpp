@@ -7,6 +7,7 @@
 // say where the offending text is.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -29,6 +30,12 @@ class InputError : public std::runtime_error {
  public:
   InputError(const Loc& where, const std::string& message);
   explicit InputError(const std::string& message) : std::runtime_error(message) {}
+};
+
+/// An input above a size limit (limits.hpp): exit status 2, refused before anything is written.
+class LimitError : public InputError {
+ public:
+  using InputError::InputError;
 };
 
 struct Entry;
@@ -68,7 +75,11 @@ struct Entry {
 
 /// Reads a YAML file into a tree. Throws InputError with the position of a syntax error.
 /// `referenced_from` is the location of the text that named the file (for a missing file).
-Node load_yaml_file(const std::string& path, const Loc* referenced_from = nullptr);
+/// A file larger than max_bytes (0: no limit) is refused before it is read.
+Node load_yaml_file(const std::string& path, const Loc* referenced_from = nullptr,
+                    std::uintmax_t max_bytes = 0);
+/// Parses the text of a YAML file named path (for messages and relative file names).
+Node parse_yaml_document(const std::string& text, const std::string& path);
 /// Parses YAML text (a --set value); every node gets `loc`.
 Node parse_yaml_text(const std::string& text, const Loc& loc, const std::string& dir);
 
@@ -76,6 +87,8 @@ Node parse_yaml_text(const std::string& text, const Loc& loc, const std::string&
 std::size_t edit_distance(const std::string& a, const std::string& b);
 /// " (did you mean 'x'?)" for the closest candidate if it is close enough, else "".
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
+/// "1.5 GB", "12 kB", "800 bytes" (decimal units).
+std::string format_bytes(double bytes);
 /// "a, b, c".
 std::string join(const std::vector<std::string>& words, const std::string& sep = ", ");
 

@@ -1,0 +1,165 @@
+// In-process tests of etopt_sim_core (the simulator without its command line): the size
+// limits and the output estimate, the in-memory input path of the fuzz target, and the run's
+// stop conditions (interrupt flag, budgets) without spawning a process.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "config.hpp"
+#include "limits.hpp"
+#include "output.hpp"
+#include "simulate.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using etopt_sim::LimitError;
+
+const fs::path source_dir = ETOPT_APP_TEST_DIR;
+const std::string ex1 = (source_dir / "ex1" / "config.yaml").string();
+
+etopt_sim::Spec load(const std::string& path, etopt_sim::LoadOptions options = {},
+                     const std::string& out = "") {
+  std::vector<etopt_sim::Override> overrides;
+  return etopt_sim::load_config(path, overrides, out, options);
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("etopt_core_test." + name);
+  fs::remove_all(p);
+  return p;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(Limits, AgentCountAboveTheLimitNamesTheMemoryAndForce) {
+  etopt_sim::LoadOptions o;
+  o.limits.max_agents = 3;
+  try {
+    load(ex1, o);
+    FAIL() << "expected a LimitError";
+  } catch (const LimitError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("network.agents: 4 agents, above the limit of 3"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("of memory"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("--force"), std::string::npos) << msg;
+  }
+  o.limits = etopt_sim::Limits::none();
+  EXPECT_EQ(load(ex1, o).n(), 4);
+}
+
+TEST(Limits, TenMillionAgentsGiveAnEstimateFarAboveTheLimit) {
+  const etopt_sim::Spec spec = load(ex1);
+  etopt_sim::OutputShape sh;
+  sh.n = sh.traced = 1e7;
+  sh.m = 1;
+  sh.t_end = 20;
+  sh.output_dt = 0.01;
+  sh.threshold_rate = 1e7 / 0.1;
+  const auto e = etopt_sim::estimate_outputs(sh);
+  EXPECT_EQ(e.samples, 2001);
+  EXPECT_EQ(e.trace_rows, 2.001e10);
+  EXPECT_GT(e.bytes, 1e12);
+  try {
+    etopt_sim::check_output_size(spec, e);
+    FAIL() << "expected a LimitError";
+  } catch (const LimitError& ex) {
+    const std::string msg = ex.what();
+    EXPECT_NE(msg.find("1e+07 agents x 2001 samples"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("TB, above the limit of 2 GB"), std::string::npos) << msg;
+  }
+}
+
+TEST(Limits, EstimateIsCloseToTheRealOutput) {
+  const fs::path out = scratch("estimate");
+  const etopt_sim::Spec spec = load(ex1, {}, out.string());
+  etopt_sim::RunOptions ro;
+  ro.quiet = true;
+  etopt_sim::run(spec, ro);
+  double real = 0;
+  for (const char* f : {"traces.csv", "multipliers.csv", "events.csv"})
+    real += static_cast<double>(fs::file_size(out / f));
+  // The events of uniform gamma are exact; gamma comes from the run's summary.
+  const std::string summary = read(out / "summary.json");
+  const auto at = summary.find("\"gamma\": {");
+  ASSERT_NE(at, std::string::npos);
+  const double gamma =
+      std::stod(summary.substr(summary.find(':', summary.find("\"x11\"", at)) + 1));
+  const auto e = etopt_sim::estimate_outputs(
+      spec, std::vector<double>(static_cast<std::size_t>(spec.n() + spec.m()), gamma));
+  EXPECT_GT(e.bytes, 0.5 * real);
+  EXPECT_LT(e.bytes, 2.0 * real);
+  fs::remove_all(out);
+}
+
+TEST(InMemory, DocumentsServedByTheLoaderCallback) {
+  etopt_sim::LoadOptions o;
+  o.read_file = [](const std::string& path, const etopt_sim::Loc*) {
+    if (path == "mem/config.yaml")
+      return etopt_sim::parse_yaml_document(
+          "network: network.yaml\nproblem: {costs: {a: {a: 1}, b: {a: 2}}, constraints: [{name: s, "
+          "terms: {a: 1, b: 1}, rhs: 1}]}\nsimulation: {t_end: 1, physical: false}\n",
+          path);
+    return etopt_sim::parse_yaml_document("agents: [{id: a}, {id: b}]\nedges: [[a, b]]\n", path);
+  };
+  const etopt_sim::Spec spec = load("mem/config.yaml", o);
+  EXPECT_EQ(spec.n(), 2);
+  EXPECT_EQ(spec.m(), 1);
+  std::ostringstream report;
+  etopt_sim::validate(spec, report);
+  EXPECT_NE(report.str().find("n = 2 agents"), std::string::npos) << report.str();
+}
+
+TEST(Stop, InterruptFlagEndsTheRunAsInterrupted) {
+  const fs::path out = scratch("interrupt");
+  const etopt_sim::Spec spec = load(ex1, {}, out.string());
+  volatile std::sig_atomic_t flag = SIGTERM;
+  etopt_sim::RunOptions ro;
+  ro.quiet = true;
+  ro.interrupt = &flag;
+  try {
+    etopt_sim::run(spec, ro);
+    FAIL() << "expected Interrupted";
+  } catch (const etopt_sim::Interrupted& e) {
+    EXPECT_EQ(e.signal(), SIGTERM);
+  }
+  const std::string s = read(out / "summary.json");
+  EXPECT_NE(s.find("\"status\": \"interrupted\""), std::string::npos) << s;
+  EXPECT_NE(s.find("\"signal\": \"SIGTERM\""), std::string::npos) << s;
+  EXPECT_NE(s.find("\"exit_code\": 143"), std::string::npos) << s;
+  EXPECT_FALSE(fs::exists(out / "traces.csv"));
+  fs::remove_all(out);
+}
+
+TEST(Stop, BudgetsEndTheRunAsInterrupted) {
+  const fs::path out = scratch("budget");
+  const etopt_sim::Spec spec = load(ex1, {}, out.string());
+  etopt_sim::RunOptions ro;
+  ro.quiet = true;
+  ro.max_broadcasts = 100;
+  try {
+    etopt_sim::run(spec, ro);
+    FAIL() << "expected Interrupted";
+  } catch (const etopt_sim::Interrupted& e) {
+    EXPECT_EQ(e.signal(), 0);
+    EXPECT_GT(e.time(), 0.0);
+  }
+  std::size_t rows = 0;
+  std::ifstream in(out / "events.csv.part");
+  for (std::string l; std::getline(in, l);)
+    ++rows;
+  EXPECT_EQ(rows, 101u) << "the header and the 100 broadcasts of the budget";
+  fs::remove_all(out);
+}
+
+}  // namespace
