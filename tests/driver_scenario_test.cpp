@@ -244,6 +244,31 @@ TEST(DriverSampling, SamplesOnTheGridIncludingTEndAndShowTheLastBroadcast) {
   EXPECT_EQ(once.broadcasts_total(), total);
 }
 
+TEST(DriverSampling, AContinuedRunKeepsInstantsBeyondTheFirstHorizon) {
+  // Mixed rule with a large c_abs: tau = gamma + c / |g| is ~4 s, beyond the first run's
+  // horizon (0.1 s). Continuing to t = 20 must give the broadcasts of one run to 20.
+  const auto p = etopt_test::example1_problem(0.04);
+  auto tp = Trigger<double>::automatic(TriggerRule::mixed, 8,
+                                       etopt::admissible_gamma(p.M_lo(), p.M_hi()), 0.1);
+  tp.threshold = 2.0;
+  auto make = [&] {
+    return Driver<LinearPlant>(p, etopt_test::example1_graph(), Trigger<double>(tp, 8),
+                               etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+  };
+  auto once = make(), twice = make();
+  Recorder r1, r2;
+  once.run(20.0, 0.0, r1);
+  twice.run(0.1, 0.0, r2);
+  twice.run(20.0, 0.0, r2);
+  ASSERT_GT(r1.broadcasts.size(), 8u);
+  EXPECT_GT(r1.broadcasts[8].t, 1.1) << "the first instant is beyond the first horizon + 1";
+  ASSERT_EQ(r2.broadcasts.size(), r1.broadcasts.size());
+  for (std::size_t k = 0; k < r1.broadcasts.size(); ++k) {
+    EXPECT_EQ(r2.broadcasts[k].t, r1.broadcasts[k].t);
+    EXPECT_EQ(r2.broadcasts[k].agent, r1.broadcasts[k].agent);
+  }
+}
+
 // ---- timed changes ----------------------------------------------------------------------------
 
 TEST(DriverScenario, RhsAndCostChangesConvergeToTheChangedOptimum) {
