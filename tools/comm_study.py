@@ -338,9 +338,10 @@ class Study:
         q = r.get('quarters') or []
         qtext = ' / '.join(str(v) for v in q) if q else '-'
         msgs = 'continuous' if family == 'continuous' else str(r['messages'])
-        return '| %s | %s = %s%s | %s | %.2g | %.2g | %s |' % (
-            family, PARAM_NAME[family], '-' if r['param'] is None else '%.4g' % r['param'],
-            note, msgs, r['tail'], r['final'], qtext)
+        param = '-' if r['param'] is None else '%s = %.4g%s' % (PARAM_NAME[family],
+                                                                 r['param'], note)
+        return '| %s | %s | %s | %.2g | %.2g | %s |' % (
+            family, param, msgs, r['tail'], r['final'], qtext)
 
     def write_md(self):
         ex = self.args.example
@@ -444,6 +445,9 @@ class Study:
                  label='paper default (gamma auto)')
         ax2.set_xscale('log')
         ax2.set_yscale('log')
+        tails = [r['tail'] for r in self.runs if r['status'] == 'ok' and r['tail'] > 0]
+        if tails:   # runs that nearly diverge would stretch the axis over 10 decades
+            ax2.set_xlim(min(tails) / 1.5, min(max(tails) * 1.5, 300 * self.target))
         ax2.set_xlabel('tail error max |x - x*| over the last %g s' % self.window)
         ax2.set_ylabel('messages in [0, %g s]' % self.t_end)
         ax2.set_title('every run: messages against accuracy')
