@@ -104,6 +104,49 @@ INSTANTIATE_TEST_SUITE_P(Driver, ClosedForm,
                                   etopt::to_string(info.param.rule);
                          });
 
+TEST(ClosedFormBattery, ReferenceAgreesAcrossRulesFormsAndLagrangians) {
+  // 10 random problems each: absolute, mixed, the paper_literal form (e^2 >= gamma g^2) and
+  // the regular Lagrangian, all with heterogeneous gamma.
+  struct Case {
+    TriggerRule rule;
+    etopt::TriggerForm form;
+    etopt::Lagrangian lagrangian;
+    double threshold;
+  };
+  const std::vector<Case> cases{
+      {TriggerRule::absolute, etopt::TriggerForm::proof, etopt::Lagrangian::augmented, 1e-3},
+      {TriggerRule::mixed, etopt::TriggerForm::proof, etopt::Lagrangian::augmented, 1e-4},
+      {TriggerRule::decentralized, etopt::TriggerForm::paper_literal, etopt::Lagrangian::augmented,
+       0},
+      {TriggerRule::decentralized, etopt::TriggerForm::proof, etopt::Lagrangian::regular, 0}};
+  std::size_t checked = 0;
+  for (const auto& c : cases)
+    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+      const auto r = etopt_test::random_instance(seed);
+      const Index N = r.n + r.m;
+      double bound = etopt::admissible_gamma(r.M_lo(), r.M_hi());
+      if (c.form == etopt::TriggerForm::paper_literal) bound *= bound;  // beta = sqrt(gamma)
+      auto tp = etopt_test::heterogeneous(seed + 100, N, bound);
+      tp.rule = c.rule;
+      tp.form = c.form;
+      tp.threshold = c.threshold;
+      auto opt = etopt_test::optimisation_only();
+      opt.lagrangian = c.lagrangian;
+      Driver<LinearPlant> d(r.problem(), r.graph, Trigger<double>(tp, N),
+                            etopt_test::plain_agents(r.x0), opt);
+      Recorder rec;
+      d.run(2.0, 0.0, rec);
+      EXPECT_TRUE(etopt_test::log_invariant_errors(rec.broadcasts, N).empty());
+      etopt_test::Reference ref(r.problem(), r.graph, tp,
+                                c.lagrangian == etopt::Lagrangian::augmented, 1e-12);
+      const auto rep = ref.replay(rec.broadcasts);
+      EXPECT_TRUE(rep.errors.empty()) << etopt::to_string(c.rule) << " seed " << seed << "\n"
+                                      << join(rep.errors);
+      checked += rep.threshold_checked;
+    }
+  EXPECT_GT(checked, 1000u);
+}
+
 // ---- Claim 1 ---------------------------------------------------------------------------------
 
 /// Every interval (t_k, t_{k+1}) of an agent whose next broadcast is a round-1 threshold and in

@@ -206,7 +206,10 @@ class Reference {
  private:
   double gamma(Index a) const { return tp_.gamma[static_cast<std::size_t>(a)]; }
   double r_min(Index a) const { return tp_.r_min[static_cast<std::size_t>(a)]; }
-  double beta(Index a) const { return tp_.rule == etopt::TriggerRule::absolute ? 0.0 : gamma(a); }
+  double beta(Index a) const {
+    if (tp_.rule == etopt::TriggerRule::absolute) return 0.0;
+    return tp_.form == etopt::TriggerForm::paper_literal ? std::sqrt(gamma(a)) : gamma(a);
+  }
   double threshold(Index a) const { return c_ + beta(a) * std::abs(s_[a]); }
 
   /// Rates from the broadcast values, and the magnitude of their terms (for rounding slack).
