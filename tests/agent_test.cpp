@@ -215,27 +215,4 @@ TEST(Agent, NonFiniteStateIsReportedWithAgentAndTime) {
   }
 }
 
-TEST(Plant, ModelsReportTheirConceptValues) {
-  const LinearPlant lp(-2.0, 2.0, 0.5, -0.3);
-  EXPECT_EQ(lp.nominal(3.0, 0.0), -6.0);
-  EXPECT_EQ(lp.gain(), 2.0);
-  EXPECT_DOUBLE_EQ(lp.rate(1.0, 2.0, 0.0), -1.5 + 1.7 * 2.0);
-  EXPECT_EQ(lp.lipschitz(), 2.0);
-  EXPECT_DOUBLE_EQ(lp.rho_b(), 0.3);  // unknown bound: |db|
-  EXPECT_EQ(LinearPlant(-2.0, 2.0, 0.0, 0.0, 0.7).rho_b(), 0.7);
-  ASSERT_TRUE(lp.linear().has_value());
-  EXPECT_EQ(lp.linear()->true_a, -1.5);
-  EXPECT_THROW(LinearPlant(-1.0, 0.0), etopt::invalid_model);
-  EXPECT_THROW(LinearPlant(NAN, 1.0), etopt::invalid_model);
-  const FunctionPlant fp([](double x, double) { return x; }, 1.0,
-                         [](double x, double u, double) { return x + u; });
-  EXPECT_TRUE(std::isnan(fp.lipschitz()));
-  EXPECT_FALSE(fp.linear().has_value());
-  EXPECT_THROW(FunctionPlant({}, 1.0, [](double, double, double) { return 0.0; }),
-               etopt::invalid_model);
-  EXPECT_THROW(FunctionPlant([](double x, double) { return x; }, 0.0,
-                             [](double, double, double) { return 0.0; }),
-               etopt::invalid_model);
-}
-
 }  // namespace

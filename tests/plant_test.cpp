@@ -1,0 +1,50 @@
+// Tests of etopt/plant.hpp: the Plant concept values of LinearPlant and FunctionPlant at
+// hand-computed points, and their validation.
+#include "etopt/plant.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace {
+
+using etopt::FunctionPlant;
+using etopt::LinearPlant;
+
+TEST(Plant, ModelsReportTheirConceptValues) {
+  const LinearPlant lp(-2.0, 2.0, 0.5, -0.3);
+  EXPECT_EQ(lp.nominal(3.0, 0.0), -6.0);
+  EXPECT_EQ(lp.gain(), 2.0);
+  EXPECT_DOUBLE_EQ(lp.rate(1.0, 2.0, 0.0), -1.5 + 1.7 * 2.0);
+  EXPECT_EQ(lp.lipschitz(), 2.0);
+  EXPECT_DOUBLE_EQ(lp.rho_b(), 0.3);  // unknown bound: |db|
+  EXPECT_EQ(LinearPlant(-2.0, 2.0, 0.0, 0.0, 0.7).rho_b(), 0.7);
+  ASSERT_TRUE(lp.linear().has_value());
+  EXPECT_EQ(lp.linear()->true_a, -1.5);
+  EXPECT_THROW(LinearPlant(-1.0, 0.0), etopt::invalid_model);
+  EXPECT_THROW(LinearPlant(NAN, 1.0), etopt::invalid_model);
+  const FunctionPlant fp([](double x, double) { return x; }, 1.0,
+                         [](double x, double u, double) { return x + u; });
+  EXPECT_TRUE(std::isnan(fp.lipschitz()));
+  EXPECT_FALSE(fp.linear().has_value());
+  EXPECT_THROW(FunctionPlant({}, 1.0, [](double, double, double) { return 0.0; }),
+               etopt::invalid_model);
+  EXPECT_THROW(FunctionPlant([](double x, double) { return x; }, 0.0,
+                             [](double, double, double) { return 0.0; }),
+               etopt::invalid_model);
+}
+
+TEST(Plant, FunctionPlantEvaluatesItsCallables) {
+  const FunctionPlant fp([](double x, double t) { return -x - 0.5 * std::sin(x) + t; }, 2.0,
+                         [](double x, double u, double t) { return -x + 2.5 * u + t; }, 1.5, 0.5);
+  EXPECT_DOUBLE_EQ(fp.nominal(1.0, 0.5), -1.0 - 0.5 * std::sin(1.0) + 0.5);
+  EXPECT_DOUBLE_EQ(fp.rate(1.0, 2.0, 0.25), -1.0 + 5.0 + 0.25);
+  EXPECT_EQ(fp.gain(), 2.0);
+  EXPECT_EQ(fp.lipschitz(), 1.5);
+  EXPECT_EQ(fp.rho_b(), 0.5);
+  EXPECT_THROW(FunctionPlant([](double x, double) { return x; }, NAN,
+                             [](double, double, double) { return 0.0; }),
+               etopt::invalid_model);
+}
+
+}  // namespace
