@@ -464,9 +464,20 @@ class Driver {
       for (double g : p.gamma)
         step = std::max(step, g);
     if (p.rule == TriggerRule::periodic) step = p.period;
+    if (p.rule == TriggerRule::centralized && p.kappa > 0) {
+      // tau^2 = h / A is at most the larger of the two coefficient ratios of [central.trigger]
+      const double M_lo = problem_.M_lo(), M_hi = problem_.M_hi(), k = p.kappa;
+      const double r_part = (1.0 - 2.0 * k) * k / 1.5;
+      const double g_part = (M_lo - (5.0 + 3.0 * M_hi) * k / 2.0) * k / (2.0 + M_hi);
+      step = std::sqrt(std::max({r_part, g_part, 0.0}));
+    }
     if (step * (problem_.M_hi() + 1.0) >= 2.0)
       warnings_.push_back(
-          "stability: " + std::string(p.rule == TriggerRule::periodic ? "period" : "gamma") +
+          "stability: " +
+          std::string(p.rule == TriggerRule::periodic
+                          ? "period"
+                          : (p.rule == TriggerRule::centralized ? "the longest centralized interval"
+                                                                : "gamma")) +
           " x (M_hi + 1) = " + num(step * (problem_.M_hi() + 1.0)) +
           " >= 2: between broadcasts agents follow frozen gradients for about this "
           "long, which overshoots the stiffest agent (forward-Euler stability needs "
