@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <set>
 
 namespace etopt_sim {
@@ -81,6 +82,17 @@ Expression Expression::compile(const std::string& text, unsigned variables, cons
     if (vars.count("t")) im.used |= t;
     if (vars.count("z")) im.used |= z;
     im.parser.Eval();  // GetUsedVar ignores undefined names: parse for real
+    // muparser also knows assignment (x = 3 changes the variable) and comma-separated lists
+    // of results (the last one wins): neither is an expression of the documented syntax.
+    for (std::size_t i = 0; i < text.size(); ++i)
+      if (text[i] == '=' && !(i > 0 && std::strchr("<>!=", text[i - 1])) &&
+          !(i + 1 < text.size() && text[i + 1] == '='))
+        throw InputError(loc, head + "syntax error: assignment '=' at position " +
+                                  std::to_string(i) +
+                                  " is not allowed; expected one expression (== compares)");
+    if (im.parser.GetNumResults() != 1)
+      throw InputError(loc, head + "syntax error: " + std::to_string(im.parser.GetNumResults()) +
+                                " comma-separated results; expected one expression");
   } catch (const mu::Parser::exception_type& err) {
     const std::string token = err.GetToken();
     if (err.GetCode() == mu::ecUNASSIGNABLE_TOKEN && !token.empty()) {

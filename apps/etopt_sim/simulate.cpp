@@ -298,6 +298,14 @@ Model build(const Spec& spec, const RunGuard* guard = nullptr) {
   for (int a = 0; a < n + m; ++a) {
     const auto k = static_cast<std::size_t>(a);
     if (ts.gamma.value[k]) params.gamma[k] = *ts.gamma.value[k];
+    if (family && !ts.gamma.value[k] && !(params.gamma[k] > 0 && std::isfinite(params.gamma[k])))
+      throw InputError(ts.gamma.key_loc,
+                       "simulation.trigger.gamma of " + spec.name_of(a) +
+                           " = auto: the admissible " + "bound is " + fmt(model.gamma_bound) +
+                           " (M_lo = " + fmt(model.M_lo) + ", M_hi = " + fmt(model.M_hi) +
+                           ", cost_scale = " + fmt(spec.sim.cost_scale) +
+                           "); expected costs and cost_scale that keep M_lo and M_hi well inside "
+                           "the range of doubles, or an explicit gamma");
     params.r_min[k] = ts.r_min.value[k] ? *ts.r_min.value[k] : 0.5 * params.gamma[k];
     if (family && !(params.r_min[k] < params.gamma[k])) {
       const Loc& where = ts.r_min.value[k] ? ts.r_min.loc[k] : ts.gamma.loc[k];

@@ -321,7 +321,8 @@ void apply_override(Node& root, const std::vector<std::string>& segments, const 
       }
     } else if (cur->is_seq()) {
       if (all_digits(segments[i])) {
-        const std::size_t k = std::stoul(segments[i]);
+        // Digits only: an index (a huge one is simply out of range, not an overflow).
+        const std::size_t k = segments[i].size() > 15 ? cur->seq.size() : std::stoul(segments[i]);
         if (k >= cur->seq.size())
           throw InputError(o.loc, "cannot set '" + o.path +
                                       "': " + (walked.empty() ? "the list" : "'" + walked + "'") +

@@ -111,7 +111,9 @@ class Problem {
     raw_C_.prune(0.0);
     agent_active_.assign(static_cast<std::size_t>(n), 1);
     rho_ = spectral_radius_CtC(raw_C_);
-    scale_ = rho_ > 0.0 ? std::sqrt(rho_) : 1.0;
+    // Above 300 rows rho is a Lanczos estimate from below (~1e-7 relative): normalise by a
+    // slightly larger value so that rho(C'^T C') <= 1 as the proof needs.
+    scale_ = rho_ > 0.0 ? std::sqrt(rho_ * (m() > 300 ? 1.0 + 1e-6 : 1.0)) : 1.0;
     if (options_.check_curvature)
       for (Index i = 0; i < n; ++i)
         check_curvature(i);
@@ -129,7 +131,8 @@ class Problem {
   const Eigen::VectorXd& raw_d() const noexcept { return raw_d_; }
   /// p = rho(C^T C) of the C given at construction (before normalisation).
   double rho_CtC() const noexcept { return rho_; }
-  /// sqrt(p): the factor C and d are divided by; multipliers scale by it.
+  /// sqrt(p) (sqrt(p (1 + 1e-6)) when p is estimated, m > 300): the factor C and d are
+  /// divided by; multipliers scale by it.
   double normalisation() const noexcept { return scale_; }
   Index rank() const noexcept { return rank_; }
   bool full_row_rank() const noexcept { return rank_ == active_rows(); }

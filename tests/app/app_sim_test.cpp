@@ -439,6 +439,11 @@ TEST(Overrides, MisspeltPathIsAnInputErrorWithASuggestion) {
   const Result r3 = run({ex1, "--validate", "--set", "network.agents.x99.x0=1"}, dir);
   EXPECT_EQ(r3.code, 2);
   EXPECT_NE(r3.err.find("no element whose id or name is 'x99'"), std::string::npos) << r3.err;
+  // An index too large for any integer type is out of range, not an internal error.
+  const Result r4 =
+      run({ex1, "--validate", "--set", "network.agents.99999999999999999999.x0=1"}, dir);
+  EXPECT_EQ(r4.code, 2) << r4.err;
+  EXPECT_NE(r4.err.find("is out of range"), std::string::npos) << r4.err;
 }
 
 // ---- failures
