@@ -49,7 +49,9 @@ void fail(const std::string& what) {
   ++failures;
 }
 
-void pass(const std::string& what) { std::cout << "ok:   " << what << "\n"; }
+void pass(const std::string& what) {
+  std::cout << "ok:   " << what << "\n";
+}
 
 std::string read_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -94,7 +96,9 @@ int run(const std::vector<std::string>& args, const fs::path& err_file) {
   return WEXITSTATUS(status);
 }
 
-bool close_to(double a, double b) { return std::fabs(a - b) <= 1e-9 * std::max(1.0, std::fabs(b)); }
+bool close_to(double a, double b) {
+  return std::fabs(a - b) <= 1e-9 * std::max(1.0, std::fabs(b));
+}
 
 void check_optimum(const Json& opt, const std::string& id, const std::string& cell) {
   if (!opt.contains(id)) return fail("optimum has no " + id);
@@ -176,12 +180,16 @@ int main(int argc, char** argv) {
   std::cout << "\n";
   const int code = run(cmd, err_file);
   const std::string err = read_file(err_file);
-  if (code != expect_exit) fail("exit status " + std::to_string(code) + ", expected " +
-                                std::to_string(expect_exit) + "; stderr:\n" + err);
-  else pass("exit status " + std::to_string(code));
+  if (code != expect_exit)
+    fail("exit status " + std::to_string(code) + ", expected " + std::to_string(expect_exit) +
+         "; stderr:\n" + err);
+  else
+    pass("exit status " + std::to_string(code));
   for (const auto& text : expect_stderr) {
-    if (err.find(text) == std::string::npos) fail("stderr lacks \"" + text + "\":\n" + err);
-    else pass("stderr has \"" + text + "\"");
+    if (err.find(text) == std::string::npos)
+      fail("stderr lacks \"" + text + "\":\n" + err);
+    else
+      pass("stderr has \"" + text + "\"");
   }
   Json s;
   try {
@@ -194,23 +202,28 @@ int main(int argc, char** argv) {
     bool found = false;
     for (const auto& w : s.value("warnings", Json::array()))
       found = found || (w.is_string() && w.get<std::string>().find(text) != std::string::npos);
-    if (!found) fail("no warning contains \"" + text + "\": " + s.value("warnings", Json::array()).dump());
-    else pass("a warning contains \"" + text + "\"");
+    if (!found)
+      fail("no warning contains \"" + text + "\": " + s.value("warnings", Json::array()).dump());
+    else
+      pass("a warning contains \"" + text + "\"");
   }
   if (expect_exit != 0) {
-    if (s.value("status", "") != "failed") fail("summary status " + s.value("status", "?") +
-                                                ", expected failed");
-    else if (s.value("exit_code", -1) != expect_exit) fail("summary exit_code " +
-                                                           s["exit_code"].dump());
-    else pass("summary says failed: " + s.value("reason", ""));
+    if (s.value("status", "") != "failed")
+      fail("summary status " + s.value("status", "?") + ", expected failed");
+    else if (s.value("exit_code", -1) != expect_exit)
+      fail("summary exit_code " + s["exit_code"].dump());
+    else
+      pass("summary says failed: " + s.value("reason", ""));
     return failures ? 1 : 0;
   }
   if (s.value("status", "") != "ok") fail("summary status " + s.value("status", "?"));
   auto bound = [&](const char* key, double limit) {
     if (std::isnan(limit)) return;
     const double v = s.at(key).get<double>();
-    if (!(v <= limit)) fail(std::string(key) + " = " + fmt(v) + " > " + fmt(limit));
-    else pass(std::string(key) + " = " + fmt(v) + " <= " + fmt(limit));
+    if (!(v <= limit))
+      fail(std::string(key) + " = " + fmt(v) + " > " + fmt(limit));
+    else
+      pass(std::string(key) + " = " + fmt(v) + " <= " + fmt(limit));
   };
   bound("max_abs_y_error", max_y);
   bound("max_abs_x_error", max_x);
@@ -222,11 +235,13 @@ int main(int argc, char** argv) {
     } else {
       for (std::size_t k = 0; k < se.size(); ++k) {
         const double v = se[k].at("max_abs_x_error").get<double>();
-        const std::string what = "scenario_errors[" + std::to_string(k) + "] (t = " +
-                                 fmt(se[k].at("at").get<double>()) + ") max_abs_x_error = " +
-                                 fmt(v);
-        if (!(v <= scenario_max[k])) fail(what + " > " + fmt(scenario_max[k]));
-        else pass(what + " <= " + fmt(scenario_max[k]));
+        const std::string what = "scenario_errors[" + std::to_string(k) +
+                                 "] (t = " + fmt(se[k].at("at").get<double>()) +
+                                 ") max_abs_x_error = " + fmt(v);
+        if (!(v <= scenario_max[k]))
+          fail(what + " > " + fmt(scenario_max[k]));
+        else
+          pass(what + " <= " + fmt(scenario_max[k]));
       }
     }
   }
@@ -261,15 +276,17 @@ int main(int argc, char** argv) {
         fail(csv_file + ": " + std::to_string(rows) + " rows, the optimum has " +
              std::to_string(opt.size()) + " agents");
       if (failures == before)
-        pass("optimum matches " + csv_file + " column " + csv_col + " (" +
-             std::to_string(rows) + " agents, independent numpy KKT solve)");
+        pass("optimum matches " + csv_file + " column " + csv_col + " (" + std::to_string(rows) +
+             " agents, independent numpy KKT solve)");
     }
   }
   if (broadcasts_total >= 0) {
     const long v = s.at("broadcasts_total").get<long>();
-    if (v != broadcasts_total) fail("broadcasts_total = " + std::to_string(v) + ", expected " +
-                                    std::to_string(broadcasts_total));
-    else pass("broadcasts_total = " + std::to_string(v));
+    if (v != broadcasts_total)
+      fail("broadcasts_total = " + std::to_string(v) + ", expected " +
+           std::to_string(broadcasts_total));
+    else
+      pass("broadcasts_total = " + std::to_string(v));
   }
   if (equal_broadcasts) {
     long first = -1;
@@ -278,8 +295,10 @@ int main(int argc, char** argv) {
       if (first < 0) first = n.get<long>();
       same = same && n.get<long>() == first;
     }
-    if (!same) fail("broadcast counts differ: " + s.at("broadcasts").dump());
-    else pass("every agent and constraint broadcast " + std::to_string(first) + " times");
+    if (!same)
+      fail("broadcast counts differ: " + s.at("broadcasts").dump());
+    else
+      pass("every agent and constraint broadcast " + std::to_string(first) + " times");
   }
   if (min_sync >= 0) {
     std::istringstream in(read_file(summary_path.parent_path() / "events.csv"));
@@ -291,8 +310,10 @@ int main(int argc, char** argv) {
     const std::string what = std::to_string(sync) + " sync broadcasts" +
                              (min_sync == 0 ? std::string(", expected none")
                                             : ", expected >= " + std::to_string(min_sync));
-    if (!ok) fail(what);
-    else pass(what);
+    if (!ok)
+      fail(what);
+    else
+      pass(what);
   }
   std::cout << (failures ? "FAILED" : "PASSED") << "\n";
   return failures ? 1 : 0;
