@@ -12,6 +12,17 @@
 
 namespace etopt_sim {
 
+namespace {
+
+std::string fmt(double v) {
+  if (std::isnan(v)) return "nan";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+}  // namespace
+
 struct Expression::Impl {
   mu::Parser parser;
   double x = 0.0, t = 0.0, z = 0.0;
@@ -21,6 +32,29 @@ struct Expression::Impl {
   unsigned used = 0;
   unsigned variables = 0;
   Params params;
+
+  /// The value at (x, t, z); a muparser failure is an input error naming the expression.
+  double evaluate(double x_value, double t_value, double z_value) {
+    x = x_value;
+    t = t_value;
+    z = z_value;
+    try {
+      return parser.Eval();
+    } catch (const mu::Parser::exception_type& err) {
+      throw InputError(loc, what + " = \"" + text + "\": cannot evaluate: " + err.GetMsg());
+    }
+  }
+  /// " x = 1, z = 2": the variables the text uses (t only when with_t), for messages.
+  std::string used_values(double x_value, double t_value, double z_value, bool with_t) const {
+    std::string at;
+    const auto add = [&at](const char* name, double v) {
+      at += std::string(at.empty() ? " " : ", ") + name + " = " + fmt(v);
+    };
+    if (used & Expression::x) add("x", x_value);
+    if (with_t && (used & Expression::t)) add("t", t_value);
+    if (used & Expression::z) add("z", z_value);
+    return at;
+  }
 };
 
 namespace {
@@ -34,13 +68,6 @@ std::string variable_list(unsigned variables, const Params& params) {
     names.push_back(p.first);
   if (names.empty()) return "no variables (numbers and functions only)";
   return (names.size() == 1 ? "the name " : "the names ") + join(names);
-}
-
-std::string fmt(double v) {
-  if (std::isnan(v)) return "nan";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
 }
 
 }  // namespace
@@ -110,20 +137,9 @@ Expression Expression::compile(const std::string& text, unsigned variables, cons
 
 double Expression::operator()(double x_value, double t_value, double z_value) const {
   Impl& im = *impl_;
-  im.x = x_value;
-  im.t = t_value;
-  im.z = z_value;
-  double v;
-  try {
-    v = im.parser.Eval();
-  } catch (const mu::Parser::exception_type& err) {
-    throw InputError(im.loc, im.what + " = \"" + im.text + "\": cannot evaluate: " + err.GetMsg());
-  }
+  const double v = im.evaluate(x_value, t_value, z_value);
   if (!std::isfinite(v)) {
-    std::string at;
-    if (im.used & x) at += " x = " + fmt(x_value);
-    if (im.used & t) at += std::string(at.empty() ? "" : ",") + " t = " + fmt(t_value);
-    if (im.used & z) at += std::string(at.empty() ? "" : ",") + " z = " + fmt(z_value);
+    const std::string at = im.used_values(x_value, t_value, z_value, true);
     throw InputError(im.loc, im.what + " = \"" + im.text + "\" is " + fmt(v) +
                                  (at.empty() ? "" : " at" + at) + "; expected a finite value");
   }
@@ -133,19 +149,9 @@ double Expression::operator()(double x_value, double t_value, double z_value) co
 double Expression::run_value(double x_value, double t_value, double z_value,
                              const std::string& who) const {
   Impl& im = *impl_;
-  im.x = x_value;
-  im.t = t_value;
-  im.z = z_value;
-  double v;
-  try {
-    v = im.parser.Eval();
-  } catch (const mu::Parser::exception_type& err) {
-    throw InputError(im.loc, im.what + " = \"" + im.text + "\": cannot evaluate: " + err.GetMsg());
-  }
+  const double v = im.evaluate(x_value, t_value, z_value);
   if (!std::isfinite(v)) {
-    std::string at;
-    if (im.used & x) at += " x = " + fmt(x_value);
-    if (im.used & z) at += std::string(at.empty() ? "" : ",") + " z = " + fmt(z_value);
+    const std::string at = im.used_values(x_value, t_value, z_value, false);
     throw ExpressionFailure(
         im.loc.text() + ": " + im.what + " = \"" + im.text + "\" is " + fmt(v) +
             (at.empty() ? "" : " at" + at) +
