@@ -801,23 +801,33 @@ void run(const Spec& spec, const RunOptions& options) {
     }
     close_failed(std::move(j));
   };
+  // In a catch block: records the exception being handled in summary.json ("failed", with the
+  // exit status of its kind); the caller rethrows. After publishing, an other error (an output
+  // error) takes the published files back first.
+  auto fail_current = [&](bool unpublish) {
+    try {
+      throw;
+    } catch (const InputError& e) {
+      fail(std::string("invalid input: ") + e.what(), 2, nullptr);
+    } catch (const etopt::invalid_model& e) {
+      fail(std::string("invalid input: ") + e.what(), 2, nullptr);
+    } catch (const etopt::numerical_failure& e) {
+      fail(std::string("numerical failure: ") + e.what(), 3, &e);
+    } catch (const std::exception& e) {
+      if (unpublish) rec->unpublish();
+      fail(std::string(dynamic_cast<const OutputError*>(&e) ? "output error: " : "error: ") +
+               e.what(),
+           1, nullptr);
+    }
+  };
   try {
     model = build(spec, &guard);
     // Refused before anything is written (exit 2): the folder keeps what it had.
     check_output_size(spec, estimate_outputs(spec, model.gamma));
   } catch (const LimitError&) {
     throw;
-  } catch (const InputError& e) {
-    fail(std::string("invalid input: ") + e.what(), 2, nullptr);
-    throw;
-  } catch (const etopt::invalid_model& e) {
-    fail(std::string("invalid input: ") + e.what(), 2, nullptr);
-    throw;
-  } catch (const etopt::numerical_failure& e) {
-    fail(std::string("numerical failure: ") + e.what(), 3, &e);
-    throw;
-  } catch (const std::exception& e) {
-    fail(std::string("error: ") + e.what(), 1, nullptr);
+  } catch (...) {
+    fail_current(false);
     throw;
   }
   bool published = false;
@@ -903,20 +913,8 @@ void run(const Spec& spec, const RunOptions& options) {
     j["time_reached"] = std::max(e.time(), rec ? rec->time_reached() : 0.0);
     close_failed(std::move(j));
     throw;
-  } catch (const InputError& e) {
-    fail(std::string("invalid input: ") + e.what(), 2, nullptr);
-    throw;
-  } catch (const etopt::invalid_model& e) {
-    fail(std::string("invalid input: ") + e.what(), 2, nullptr);
-    throw;
-  } catch (const etopt::numerical_failure& e) {
-    fail(std::string("numerical failure: ") + e.what(), 3, &e);
-    throw;
-  } catch (const std::exception& e) {
-    if (published) rec->unpublish();
-    fail(
-        std::string(dynamic_cast<const OutputError*>(&e) ? "output error: " : "error: ") + e.what(),
-        1, nullptr);
+  } catch (...) {
+    fail_current(published);
     throw;
   }
 }
