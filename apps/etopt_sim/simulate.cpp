@@ -63,7 +63,7 @@ auto at_build(F&& fn) -> decltype(fn()) {
     const std::string prefix = e.loc().text() + ": ";
     if (msg.rfind(prefix, 0) == 0) msg = msg.substr(prefix.size());
     const auto cut = msg.find("; likely cause");
-    if (cut != std::string::npos) msg = msg.substr(0, cut);
+    if (cut != std::string::npos) msg.resize(cut);
     throw InputError(e.loc(), msg +
                                   " while the model is built; expected an expression that is "
                                   "finite on the whole real line");
@@ -217,6 +217,17 @@ Model build(const Spec& spec, const RunGuard* guard = nullptr) {
     check_curvature(spec, c, c.curvature_loc, ids[static_cast<std::size_t>(i)],
                     "problem.costs." + ids[static_cast<std::size_t>(i)]);
     costs.push_back(make_cost(c, ids[static_cast<std::size_t>(i)]));
+    // The scaled curvature must stay a positive finite double: M_lo = 0 or M_hi = inf would
+    // reach the KKT solve and the gamma bound as 0 / inf / nan.
+    const auto b = costs.back().bounds();
+    const double lo = spec.sim.cost_scale * b.lo, hi = spec.sim.cost_scale * b.hi;
+    if (!(lo > 0.0 && std::isfinite(hi)))
+      throw InputError(c.loc, "problem.costs." + ids[static_cast<std::size_t>(i)] +
+                                  ": f'' x cost_scale is [" + fmt(lo) + ", " + fmt(hi) +
+                                  "] (f'' in [" + fmt(b.lo) + ", " + fmt(b.hi) +
+                                  "], cost_scale = " + fmt(spec.sim.cost_scale) +
+                                  "); expected a curvature that stays positive and finite "
+                                  "after scaling (rescale the costs or cost_scale)");
   }
   etopt::SparseMatrix C(m, n);
   std::vector<Eigen::Triplet<double>> trip;
@@ -806,7 +817,7 @@ void run(const Spec& spec, const RunOptions& options) {
   // error) takes the published files back first.
   auto fail_current = [&](bool unpublish) {
     try {
-      throw;
+      throw;  // cppcheck-suppress rethrowNoCurrentException ; only called from catch blocks
     } catch (const InputError& e) {
       fail(std::string("invalid input: ") + e.what(), 2, nullptr);
     } catch (const etopt::invalid_model& e) {
