@@ -151,7 +151,7 @@ class Driver {
          DriverOptions options = {})
       : problem_(std::move(problem)),
         graph_(std::move(graph)),
-        aug_(graph_, problem_.C()),
+        aug_(flatten(AugmentedGraph(graph_, problem_.C()))),
         trigger_(std::move(trigger)),
         agents_(std::move(agents)),
         options_(options),
@@ -214,10 +214,7 @@ class Driver {
     }
     agent_active_.assign(static_cast<std::size_t>(n), 1);
     row_active_.assign(static_cast<std::size_t>(m), 1);
-    fired_.assign(static_cast<std::size_t>(n + m), 0);
-    stamp_.assign(static_cast<std::size_t>(n + m), 0);
-    touched_stamp_.assign(static_cast<std::size_t>(n + m), 0);
-    delta_.assign(static_cast<std::size_t>(n + m), 0.0);
+    marks_.assign(static_cast<std::size_t>(n + m), Marks{});
     cause_.assign(static_cast<std::size_t>(n + m), BroadcastCause::threshold);
     resid_.assign(static_cast<std::size_t>(m), 0.0);
     resid_updates_.assign(static_cast<std::size_t>(m), 0);
@@ -416,6 +413,32 @@ class Driver {
       return {entries.data() + offset[k], entries.data() + offset[k + 1]};
     }
   };
+  /// The augmented graph's neighbour lists in one contiguous array (CSR): a vector per node
+  /// puts every list in its own heap block, a cache miss per broadcast at large n.
+  struct Adjacency {
+    struct Span {
+      const Index* first;
+      const Index* last;
+      const Index* begin() const noexcept { return first; }
+      const Index* end() const noexcept { return last; }
+    };
+    std::vector<std::size_t> offset;
+    std::vector<Index> entries;
+    Span operator[](std::size_t k) const noexcept {
+      return {entries.data() + offset[k], entries.data() + offset[k + 1]};
+    }
+  };
+  static Adjacency flatten(const AugmentedGraph& g) {
+    Adjacency a;
+    a.offset.reserve(static_cast<std::size_t>(g.size()) + 1);
+    a.offset.push_back(0);
+    for (Index k = 0; k < g.size(); ++k) {
+      const auto& list = g.neighbours(k);
+      a.entries.insert(a.entries.end(), list.begin(), list.end());
+      a.offset.push_back(a.entries.size());
+    }
+    return a;
+  }
 
   static std::string num(double v) {
     std::ostringstream os;
@@ -879,13 +902,15 @@ class Driver {
   }
 
   void mark(std::vector<Index>& list, Index a) {
-    if (stamp_[static_cast<std::size_t>(a)] == stamp_id_) return;
-    stamp_[static_cast<std::size_t>(a)] = stamp_id_;
+    auto& stamp = marks_[static_cast<std::size_t>(a)].stamp;
+    if (stamp == stamp_id_) return;
+    stamp = stamp_id_;
     list.push_back(a);
   }
   void touch(Index a) {
-    if (touched_stamp_[static_cast<std::size_t>(a)] == instant_id_) return;
-    touched_stamp_[static_cast<std::size_t>(a)] = instant_id_;
+    auto& touched = marks_[static_cast<std::size_t>(a)].touched;
+    if (touched == instant_id_) return;
+    touched = instant_id_;
     touched_.push_back(a);
   }
 
@@ -912,13 +937,13 @@ class Driver {
         const double old = a < nn ? agents_[static_cast<std::size_t>(a)].tilde()
                                   : virt_[static_cast<std::size_t>(a - nn)].tilde();
         const double v = broadcast(a, T);
-        delta_[static_cast<std::size_t>(a)] = v - old;
+        marks_[static_cast<std::size_t>(a)].delta = v - old;
         // Residuals follow each broadcast at once: an exact recompute in update_residual reads
         // every member's y~, so it must not see values whose deltas are still to be added.
         if (a < nn && v != old)
           for (const auto& e : cols_[static_cast<std::size_t>(a)])
             update_residual(e.index, e.coef * (v - old));
-        fired_[static_cast<std::size_t>(a)] = instant_id_;
+        marks_[static_cast<std::size_t>(a)].fired = instant_id_;
         touch(a);
         obs.on_broadcast(Broadcast{T, a, a >= nn, cause_[static_cast<std::size_t>(a)], v, round});
       }
@@ -926,7 +951,7 @@ class Driver {
       ++stamp_id_;
       dirty_.clear();
       for (Index a : firing_) {
-        const double d = delta_[static_cast<std::size_t>(a)];
+        const double d = marks_[static_cast<std::size_t>(a)].delta;
         if (d == 0.0) continue;
         if (a < nn) {
           mark(dirty_, a);
@@ -949,11 +974,11 @@ class Driver {
       // Candidates of the next round: rate changed, or a G^a-neighbour broadcast now.
       candidates_ = dirty_;
       for (Index a : firing_)
-        for (Index b : aug_.neighbours(a))
+        for (Index b : aug_[static_cast<std::size_t>(a)])
           mark(candidates_, b);
       next_.clear();
       for (Index c : candidates_) {
-        if (fired_[static_cast<std::size_t>(c)] == instant_id_ || !active(c)) continue;
+        if (marks_[static_cast<std::size_t>(c)].fired == instant_id_ || !active(c)) continue;
         const double s = rate_of(c);
         if (trigger_.fires(c, error_of(c, T), s) || trigger_.fires(c, error_of(c, T + tol), s)) {
           cause_[static_cast<std::size_t>(c)] = BroadcastCause::threshold;
@@ -1241,7 +1266,7 @@ class Driver {
 
   Problem problem_;
   Graph graph_;
-  AugmentedGraph aug_;
+  Adjacency aug_;  ///< the augmented graph G^a (real and virtual agents)
   Trigger<double> trigger_;
   std::vector<AgentType> agents_;
   DriverOptions options_;
@@ -1266,8 +1291,14 @@ class Driver {
   std::size_t period_index_ = 0;
 
   std::size_t instant_id_ = 0, stamp_id_ = 0;
-  std::vector<std::size_t> fired_, stamp_, touched_stamp_;
-  std::vector<double> delta_;
+  /// Per-agent bookkeeping of an instant, one record per agent (real then virtual) so that a
+  /// broadcast touches one cache line of it, not four arrays: the instant it last fired in,
+  /// its mark stamps (dirty / candidate lists, touched list) and its broadcast's change of y~.
+  struct Marks {
+    std::size_t fired = 0, stamp = 0, touched = 0;
+    double delta = 0.0;
+  };
+  std::vector<Marks> marks_;
   std::vector<BroadcastCause> cause_;
   std::vector<Index> firing_, next_, dirty_, candidates_, touched_;
 
