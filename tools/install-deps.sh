@@ -3,6 +3,7 @@
 set -euo pipefail
 packages=(
   g++ cmake make git
+  clang-14 libclang-rt-14-dev  # the sanitizer pass of .ci/run and the fuzz target (fuzz/)
   libeigen3-dev libboost-dev
   libyaml-cpp-dev libmuparser-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
