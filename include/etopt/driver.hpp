@@ -901,11 +901,13 @@ class Driver {
     schedule_after_global(T);
   }
 
-  void mark(std::vector<Index>& list, Index a) {
+  /// Appends a to list unless it is marked already; true if it was not.
+  bool mark(std::vector<Index>& list, Index a) {
     auto& stamp = marks_[static_cast<std::size_t>(a)].stamp;
-    if (stamp == stamp_id_) return;
+    if (stamp == stamp_id_) return false;
     stamp = stamp_id_;
     list.push_back(a);
+    return true;
   }
   void touch(Index a) {
     auto& touched = marks_[static_cast<std::size_t>(a)].touched;
@@ -955,12 +957,13 @@ class Driver {
         if (d == 0.0) continue;
         if (a < nn) {
           mark(dirty_, a);
-          for (const auto& e : cols_[static_cast<std::size_t>(a)]) {
-            mark(dirty_, nn + e.index);
-            if (augmented())
+          // A row marked already in this round had its members marked with it (only this
+          // branch marks rows): a dense row is walked once per round, not once per member that
+          // broadcast (W4: O(n) per instant instead of O(n) per broadcast).
+          for (const auto& e : cols_[static_cast<std::size_t>(a)])
+            if (mark(dirty_, nn + e.index) && augmented())
               for (const auto& f : rows_[static_cast<std::size_t>(e.index)])
                 mark(dirty_, f.index);
-          }
         } else {
           for (const auto& f : rows_[static_cast<std::size_t>(a - nn)])
             mark(dirty_, f.index);
