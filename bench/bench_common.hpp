@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include <etopt/etopt.hpp>
@@ -49,10 +50,43 @@ struct BroadcastStats {
   std::size_t current_ = 0;
 };
 
-/// SamplingObserver plus BroadcastStats.
-struct StatsObserver : SamplingObserver {
+/// FNV-1a over the bytes of broadcasts and samples: equal checksums = identical outputs.
+struct Checksum {
+  std::uint64_t value = 1469598103934665603ull;
+  void bytes(const void* p, std::size_t size) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < size; ++k)
+      value = (value ^ c[k]) * 1099511628211ull;
+  }
+  void add(double v) { bytes(&v, sizeof v); }
+  void add(const etopt::Broadcast& b) {
+    add(b.t);
+    bytes(&b.agent, sizeof b.agent);
+    bytes(&b.cause, sizeof b.cause);
+    add(b.value);
+    bytes(&b.round, sizeof b.round);
+  }
+  void add(const etopt::AgentSample& s) {
+    add(s.x), add(s.y), add(s.y_tilde), add(s.u), add(s.e_hat), add(s.ebar_hat);
+  }
+};
+
+/// Every agent's sample, every multiplier and every broadcast into a Checksum, plus
+/// BroadcastStats.
+struct StatsObserver : etopt::NullObserver {
   BroadcastStats stats;
-  void on_broadcast(const etopt::Broadcast& b) { stats(b); }
+  Checksum checksum;
+  void on_broadcast(const etopt::Broadcast& b) {
+    stats(b);
+    checksum.add(b);
+  }
+  void on_sample(double t, etopt::SampleView& view) {
+    checksum.add(t);
+    for (etopt::Index i = 0; i < view.n(); ++i)
+      checksum.add(view.agent(i));
+    for (etopt::Index l = 0; l < view.m(); ++l)
+      checksum.add(view.mu(l));
+  }
 };
 
 /// Records every broadcast.

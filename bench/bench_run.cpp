@@ -3,12 +3,16 @@
 // inside Google Benchmark:
 //
 //   bench_run WORKLOAD [--n N] [--physical off|odeint|exact] [--t-end T] [--baseline]
-//             [--uniform-gamma] [--r-min-ratio R] [--no-sample]
+//             [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K]
 //
 // Prints one line of key=value pairs: setup (generation + Driver construction) and run wall
 // times, broadcasts, broadcasts per second and seconds per broadcast of run(), the smallest
 // per-agent broadcast count, and the peak RSS (getrusage) after setup and after the run, in
-// KiB and in bytes per agent. The model is moved into the Driver (no second copy).
+// KiB and in bytes per agent, the plants' steps (odeint: accepted steps; exact path: closed-form
+// propagations, about one per kink) and right-hand-side evaluations, and a checksum (FNV-1a) of
+// the broadcast sequence and of every agent's final sample (runs with different --threads must
+// print the same checksum). The model is moved into the Driver (no second copy). --threads K
+// sets DriverOptions::threads (the physical layer's catch-ups run on K threads).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -25,7 +29,7 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: %s W1|W2|W3|W4 [--n N] [--physical off|odeint|exact] [--t-end T] "
-                 "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample]\n",
+                 "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K]\n",
                  argv[0]);
     return 2;
   }
@@ -35,6 +39,7 @@ int main(int argc, char** argv) {
   double t_end = 0.0;
   double r_min_ratio = 0.1;
   bool baseline = false, uniform = false, sample = true;
+  int threads = 1;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -66,6 +71,8 @@ int main(int argc, char** argv) {
       r_min_ratio = std::atof(value().c_str());
     } else if (a == "--uniform-gamma") {
       uniform = true;
+    } else if (a == "--threads") {
+      threads = std::atoi(value().c_str());
     } else if (a == "--no-sample") {
       sample = false;
     } else {
@@ -87,11 +94,13 @@ int main(int argc, char** argv) {
     }
     return make_workload(name, n, physical, t_end);
   }();
+  w.options.threads = threads;
   const double gen_s = seconds_since(t0);
   const Index agents = w.n();
   const double horizon = w.t_end;
-  std::size_t broadcasts = 0, least = 0;
+  std::size_t broadcasts = 0, least = 0, plant_steps = 0, rhs_evaluations = 0;
   BroadcastStats stats;
+  Checksum digest;
   double setup_s = 0.0, run_s = 0.0, cpu0 = 0.0;
   long rss_setup = 0;
   if (baseline) {
@@ -104,7 +113,10 @@ int main(int argc, char** argv) {
     rss_setup = peak_rss_kib();
     cpu0 = cpu_seconds();
     const auto t1 = std::chrono::steady_clock::now();
-    b.run(horizon, [&](const etopt::Broadcast& x) { stats(x); });
+    b.run(horizon, [&](const etopt::Broadcast& x) {
+      stats(x);
+      digest.add(x);
+    });
     run_s = seconds_since(t1);
     broadcasts = b.broadcasts_total();
   } else {
@@ -118,7 +130,11 @@ int main(int argc, char** argv) {
     run_s = seconds_since(t1);
     broadcasts = driver->broadcasts_total();
     least = min_agent_broadcasts(*driver);
+    for (Index i = 0; i < agents; ++i)
+      plant_steps += driver->agent(i).steps();
+    rhs_evaluations = driver->rhs_evaluations();
     stats = obs.stats;
+    digest = obs.checksum;
   }
   const double cpu_s = cpu_seconds() - cpu0;
   const long rss_end = peak_rss_kib();
@@ -127,7 +143,8 @@ int main(int argc, char** argv) {
       "generate_s=%.4f setup_s=%.4f run_s=%.4f run_cpu_s=%.4f broadcasts_per_s=%.4g "
       "s_per_broadcast=%.4g cpu_s_per_broadcast=%.4g "
       "peak_rss_start_kib=%ld peak_rss_setup_kib=%ld peak_rss_kib=%ld rss_per_agent_b=%.0f "
-      "instants=%zu sync_share=%.3f mean_per_instant=%.2f largest_instant=%zu deepest_round=%d\n",
+      "instants=%zu sync_share=%.3f mean_per_instant=%.2f largest_instant=%zu deepest_round=%d "
+      "plant_steps=%zu rhs_evaluations=%zu threads=%d checksum=%016llx\n",
       name.c_str(), baseline ? "B" : "etopt", static_cast<long>(agents), to_string(physical),
       horizon, broadcasts, least, gen_s, setup_s, run_s, cpu_s,
       static_cast<double>(broadcasts) / run_s, run_s / static_cast<double>(broadcasts),
@@ -135,6 +152,7 @@ int main(int argc, char** argv) {
       1024.0 * static_cast<double>(rss_end) / static_cast<double>(agents), stats.instants,
       static_cast<double>(stats.sync) / static_cast<double>(stats.total),
       static_cast<double>(stats.total) / static_cast<double>(stats.instants), stats.largest_instant,
-      stats.deepest_round);
+      stats.deepest_round, plant_steps, rhs_evaluations, threads,
+      static_cast<unsigned long long>(digest.value));
   return 0;
 }
