@@ -79,10 +79,26 @@ Loc make_loc(const std::shared_ptr<const std::string>& file, const YAML::Mark& m
   return l;
 }
 
+/// How many nodes a document of `bytes` bytes may expand to. Without aliases a node takes at
+/// least one byte of text; an alias (*name) repeats its anchor's whole subtree, so nested
+/// anchors of a few hundred bytes can stand for 1e9 nodes (a "billion laughs" document) that
+/// would fill the memory. Ordinary reuse of an anchor stays far below this.
+std::size_t node_budget(std::size_t bytes) {
+  return std::max<std::size_t>(250'000, 4 * bytes);
+}
+
 Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file,
-             const std::string& dir) {
+             const std::string& dir, std::size_t& budget) {
   Node n;
   n.loc = make_loc(file, y.Mark());
+  if (budget == 0)
+    throw InputError(n.loc,
+                     "the YAML document expands to too many nodes through its aliases "
+                     "(*name repeats the whole anchored &name value, here nested into "
+                     "an exponential number of copies; the limit is 4 nodes per byte of "
+                     "text, at least 250000); expected aliases that repeat small values "
+                     "a few times");
+  --budget;
   n.dir = dir;
   switch (y.Type()) {
     case YAML::NodeType::Undefined:
@@ -97,7 +113,7 @@ Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file
     case YAML::NodeType::Sequence:
       n.kind = Node::Kind::seq;
       for (const auto& item : y)
-        n.seq.push_back(convert(item, file, dir));
+        n.seq.push_back(convert(item, file, dir, budget));
       break;
     case YAML::NodeType::Map:
       n.kind = Node::Kind::map;
@@ -111,7 +127,7 @@ Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file
         if (const Entry* first = n.find_entry(e.key))
           throw InputError(e.key_loc, "duplicate key '" + e.key + "' (first given at " +
                                           first->key_loc.text() + "); expected each key once");
-        e.value = convert(it->second, file, dir);
+        e.value = convert(it->second, file, dir, budget);
         // yaml-cpp marks an empty value where the next token starts; its key is more helpful.
         if (e.value.is_null()) e.value.loc = e.key_loc;
         n.map.push_back(std::move(e));
@@ -166,7 +182,8 @@ Node parse_yaml_document(const std::string& text, const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw InputError(make_loc(file, e.mark), "cannot read YAML: " + e.msg);
   }
-  Node n = convert(root, file, directory_of(path));
+  std::size_t budget = node_budget(text.size());
+  Node n = convert(root, file, directory_of(path), budget);
   if (n.is_null()) {
     n.loc.line = 1;
     n.loc.column = 1;
@@ -197,7 +214,8 @@ Node parse_yaml_text(const std::string& text, const Loc& loc, const std::string&
   } catch (const YAML::Exception& e) {
     throw InputError(loc, "value is not valid YAML: " + e.msg);
   }
-  Node n = convert(root, src, dir);
+  std::size_t budget = node_budget(text.size());
+  Node n = convert(root, src, dir, budget);
   // Every node of an override reports the option, not a position inside its text.
   struct Relocate {
     const Loc& l;
