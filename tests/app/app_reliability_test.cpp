@@ -271,9 +271,11 @@ TEST(Limits, TenMillionAgentsAreRefusedBeforeTheyAreRead) {
 
 // ---- interruption ------------------------------------------------------------------------
 
-/// Starts a long run, waits until it has written traces, sends sig, returns the exit code.
+/// Starts a long run, waits until it has written wait_for (then settle more), sends sig,
+/// returns the exit code.
 int interrupt_long_run(const fs::path& dir, int sig, const std::vector<std::string>& extra,
-                       const char* wait_for = "traces.csv.part") {
+                       const char* wait_for = "traces.csv.part",
+                       std::chrono::milliseconds settle = std::chrono::milliseconds(200)) {
   std::vector<std::string> args = {ex1, "--out", (dir / "out").string(), "-q", "--force"};
   args.insert(args.end(), extra.begin(), extra.end());
   const pid_t pid = spawn(args, dir);
@@ -286,7 +288,7 @@ int interrupt_long_run(const fs::path& dir, int sig, const std::vector<std::stri
     if (!ec && size > 0) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::this_thread::sleep_for(settle);
   kill(pid, sig);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -336,13 +338,15 @@ TEST(Interrupt, SigtermDuringARun) {
 
 TEST(Interrupt, SigtermBetweenCallbacks) {
   // The continuous baseline sampled only at 0 and t_end: between them the driver calls nothing
-  // of the app but the plants' right-hand sides, where the flag is polled too.
+  // of the app but the plants' right-hand sides, where the flag is polled too. Its CSVs stay
+  // empty (buffered) until the end, so the signal follows the "running" summary.json, 1.5 s
+  // later (the run is then thousands of seconds past t = 0).
   const auto dir = scratch();
   const int code =
       interrupt_long_run(dir, SIGTERM,
                          {"--set", "simulation.t_end=1e6", "--set", "simulation.output_dt=1e6",
                           "--set", "simulation.trigger.rule=continuous"},
-                         "events.csv.part");
+                         "summary.json", std::chrono::milliseconds(1500));
   const fs::path out = dir / "out";
   EXPECT_EQ(code, 143) << read_file(dir / "stderr.txt");
   const Json s = summary(out);
