@@ -87,10 +87,18 @@ std::size_t node_budget(std::size_t bytes) {
   return std::max<std::size_t>(250'000, 4 * bytes);
 }
 
+/// Deeper than any config (they nest a few levels); an alias used inside its own anchor
+/// (&a [*a]) makes yaml-cpp's node graph cyclic, which would recurse until the stack overflows.
+constexpr int max_depth = 1000;
+
 Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file,
-             const std::string& dir, std::size_t& budget) {
+             const std::string& dir, std::size_t& budget, int depth = 0) {
   Node n;
   n.loc = make_loc(file, y.Mark());
+  if (depth > max_depth)
+    throw InputError(n.loc, "the YAML document nests deeper than " + std::to_string(max_depth) +
+                                " levels (an alias inside its own anchor, like &a [*a], repeats "
+                                "it forever); expected a few levels of nesting");
   if (budget == 0)
     throw InputError(n.loc,
                      "the YAML document expands to too many nodes through its aliases "
@@ -113,7 +121,7 @@ Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file
     case YAML::NodeType::Sequence:
       n.kind = Node::Kind::seq;
       for (const auto& item : y)
-        n.seq.push_back(convert(item, file, dir, budget));
+        n.seq.push_back(convert(item, file, dir, budget, depth + 1));
       break;
     case YAML::NodeType::Map:
       n.kind = Node::Kind::map;
@@ -127,7 +135,7 @@ Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file
         if (const Entry* first = n.find_entry(e.key))
           throw InputError(e.key_loc, "duplicate key '" + e.key + "' (first given at " +
                                           first->key_loc.text() + "); expected each key once");
-        e.value = convert(it->second, file, dir, budget);
+        e.value = convert(it->second, file, dir, budget, depth + 1);
         // yaml-cpp marks an empty value where the next token starts; its key is more helpful.
         if (e.value.is_null()) e.value.loc = e.key_loc;
         n.map.push_back(std::move(e));
