@@ -14,7 +14,10 @@ foreach(name app_sim_test app_reliability_test)
     ETOPT_APP_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     ETOPT_APP_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
   add_dependencies(${name} etopt_sim)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS app TIMEOUT 300)
+  # PRE_TEST: the test list is read when ctest runs, so a new file in bad/ (one test case
+  # each, found at run time) is a test without relinking.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST
+                       PROPERTIES LABELS app TIMEOUT 300)
 endforeach()
 
 add_executable(app_core_test app_core_test.cpp)
