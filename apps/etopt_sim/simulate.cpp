@@ -312,7 +312,7 @@ Model build(const Spec& spec, const RunGuard* guard = nullptr) {
     if (family && !ts.gamma.value[k] && !(params.gamma[k] > 0 && std::isfinite(params.gamma[k])))
       throw InputError(ts.gamma.key_loc,
                        "simulation.trigger.gamma of " + spec.name_of(a) +
-                           " = auto: the admissible " + "bound is " + fmt(model.gamma_bound) +
+                           " = auto: the admissible bound is " + fmt(model.gamma_bound) +
                            " (M_lo = " + fmt(model.M_lo) + ", M_hi = " + fmt(model.M_hi) +
                            ", cost_scale = " + fmt(spec.sim.cost_scale) +
                            "); expected costs and cost_scale that keep M_lo and M_hi well inside "

@@ -398,36 +398,26 @@ class Driver {
     Index index;
     double coef;
   };
-  /// Compressed lists (one contiguous array): rows -> (agent, c_lj), agents -> (row, c_lj).
-  struct Range {
-    const Entry* first;
-    const Entry* last;
-    const Entry* begin() const noexcept { return first; }
-    const Entry* end() const noexcept { return last; }
-    std::size_t size() const noexcept { return static_cast<std::size_t>(last - first); }
-  };
-  struct Lists {
+  /// Lists in one contiguous array (CSR), so that a broadcast does not chase a heap block per
+  /// list: rows -> (agent, c_lj) and agents -> (row, c_lj) with T = Entry; the augmented graph
+  /// G^a's neighbour lists with T = Index.
+  template <class T>
+  struct Csr {
+    struct Range {
+      const T* first;
+      const T* last;
+      const T* begin() const noexcept { return first; }
+      const T* end() const noexcept { return last; }
+      std::size_t size() const noexcept { return static_cast<std::size_t>(last - first); }
+    };
     std::vector<std::size_t> offset;
-    std::vector<Entry> entries;
+    std::vector<T> entries;
     Range operator[](std::size_t k) const noexcept {
       return {entries.data() + offset[k], entries.data() + offset[k + 1]};
     }
   };
-  /// The augmented graph's neighbour lists in one contiguous array (CSR): a vector per node
-  /// puts every list in its own heap block, a cache miss per broadcast at large n.
-  struct Adjacency {
-    struct Span {
-      const Index* first;
-      const Index* last;
-      const Index* begin() const noexcept { return first; }
-      const Index* end() const noexcept { return last; }
-    };
-    std::vector<std::size_t> offset;
-    std::vector<Index> entries;
-    Span operator[](std::size_t k) const noexcept {
-      return {entries.data() + offset[k], entries.data() + offset[k + 1]};
-    }
-  };
+  using Lists = Csr<Entry>;
+  using Adjacency = Csr<Index>;
   static Adjacency flatten(const AugmentedGraph& g) {
     Adjacency a;
     a.offset.reserve(static_cast<std::size_t>(g.size()) + 1);

@@ -111,9 +111,9 @@ class Problem {
     raw_C_.prune(0.0);
     agent_active_.assign(static_cast<std::size_t>(n), 1);
     rho_ = spectral_radius_CtC(raw_C_);
-    // Above 300 rows rho is a Lanczos estimate from below (~1e-7 relative): normalise by a
-    // slightly larger value so that rho(C'^T C') <= 1 as the proof needs.
-    scale_ = rho_ > 0.0 ? std::sqrt(rho_ * (m() > 300 ? 1.0 + 1e-6 : 1.0)) : 1.0;
+    // Above kDenseRhoRows rows rho is a Lanczos estimate from below (~1e-7 relative): normalise by
+    // a slightly larger value so that rho(C'^T C') <= 1 as the proof needs.
+    scale_ = rho_ > 0.0 ? std::sqrt(rho_ * (m() > kDenseRhoRows ? 1.0 + 1e-6 : 1.0)) : 1.0;
     if (options_.check_curvature)
       for (Index i = 0; i < n; ++i)
         check_curvature(i);
@@ -350,12 +350,15 @@ class Problem {
                           std::to_string(n()) + ")");
   }
 
+  /// Up to this many rows rho(C^T C) is computed exactly (dense), above it estimated (Lanczos).
+  static constexpr Index kDenseRhoRows = 300;
+
   /// rho(C^T C) = rho(C C^T): dense eigen-solve of the m x m Gram matrix when m <= 300;
   /// otherwise Lanczos on C^T C without reorthogonalisation (the largest Ritz value converges
   /// to the top of the spectrum quickly even when it is clustered), to 1e-14 relative change.
   static double spectral_radius_CtC(const SparseMatrix& C) {
     if (C.rows() == 0) return 0.0;
-    if (C.rows() <= 300) {
+    if (C.rows() <= kDenseRhoRows) {
       const Eigen::MatrixXd G = Eigen::MatrixXd(C * SparseMatrix(C.transpose()));
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G, Eigen::EigenvaluesOnly);
       return es.eigenvalues().maxCoeff();
