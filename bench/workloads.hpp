@@ -179,6 +179,9 @@ inline Workload dispatch(std::string name, Index n,
   std::vector<etopt::Cost> costs;
   std::vector<BenchAgent> agents;
   std::vector<Eigen::Triplet<double>> terms;
+  costs.reserve(static_cast<std::size_t>(n));
+  agents.reserve(static_cast<std::size_t>(n));
+  terms.reserve(static_cast<std::size_t>(2 * n));
   double demand = 0.0;
   for (Index i = 0; i < n; ++i) {
     const double a = rng.uniform(0.0048, 0.136), b = rng.uniform(16.0, 75.0);
@@ -236,6 +239,9 @@ inline Workload w3(const W3Options& o) {
   std::vector<etopt::Cost> costs;
   std::vector<BenchAgent> agents;
   std::vector<Eigen::Triplet<double>> terms;
+  costs.reserve(static_cast<std::size_t>(n));
+  agents.reserve(static_cast<std::size_t>(n));
+  terms.reserve(static_cast<std::size_t>(2 * n));
   Eigen::VectorXd d(n - 1);
   etopt::Graph graph(n);
   for (Index i = 0; i < n; ++i) {

@@ -117,6 +117,45 @@ TEST(DriverPhysical, ObserverConditionIsWarnedForExactlyTheAgentsThatFailIt) {
   EXPECT_EQ(flagged, (std::vector<std::string>{"x12", "x21", "x22"}));
 }
 
+TEST(DriverPhysical, ObserverConditionWarningsStayBoundedForManyFailingAgents) {
+  // 12 agents on a path, x_i + x_{i+1} = 1; p(x) = -3x fails (L_p = 3) k2 = 3 >= L(2, 1) =
+  // 1 + sqrt 2 for agents 0..9, p(x) = -x holds for agents 10, 11: the first
+  // kListedObserverWarnings failing agents are named, the other 2 only counted.
+  const Index n = 12;
+  std::vector<etopt::Cost> costs;
+  std::vector<Eigen::Triplet<double>> terms;
+  etopt::Graph graph(n);
+  std::vector<Agent<LinearPlant>> agents;
+  for (Index i = 0; i < n; ++i) {
+    costs.push_back(etopt::Cost::quadratic(1.0));
+    if (i + 1 < n) {
+      terms.emplace_back(i, i, 1.0);
+      terms.emplace_back(i, i + 1, 1.0);
+      graph.add_edge(i, i + 1);
+    }
+    agents.emplace_back("a" + std::to_string(i), LinearPlant(i < 10 ? -3.0 : -1.0, 1.0),
+                        observer(0.01), 0.0);
+  }
+  etopt::SparseMatrix C(n - 1, n);
+  C.setFromTriplets(terms.begin(), terms.end());
+  etopt::Problem problem(std::move(costs), C, Eigen::VectorXd::Ones(n - 1));
+  const Index count = problem.n() + problem.m();
+  const auto tp =
+      Trigger<double>::automatic(TriggerRule::decentralized, count,
+                                 etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
+  Driver<LinearPlant> d(std::move(problem), graph, Trigger<double>(tp, count), std::move(agents));
+  std::vector<std::string> named, counted;
+  for (const auto& w : d.warnings()) {
+    if (w.rfind("observer: ", 0) == 0) named.push_back(w.substr(10, w.find(':', 10) - 10));
+    if (w.rfind("observer condition: ", 0) == 0) counted.push_back(w);
+  }
+  ASSERT_EQ(Driver<LinearPlant>::kListedObserverWarnings, 8);
+  EXPECT_EQ(named, (std::vector<std::string>{"a0", "a1", "a2", "a3", "a4", "a5", "a6", "a7"}));
+  ASSERT_EQ(counted.size(), 1u);
+  EXPECT_NE(counted[0].find("2 more agent(s)"), std::string::npos) << counted[0];
+  EXPECT_NE(counted[0].find("10 of 12"), std::string::npos) << counted[0];
+}
+
 // ---- nonlinear plant, quartic costs ----------------------------------------------------------
 
 TEST(DriverPhysical, NonlinearPlantWithQuarticCostsConverges) {

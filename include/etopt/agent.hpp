@@ -167,9 +167,14 @@ class Agent {
       state_[3] = py_;
       if (!exact_) stepper_->initialize(state_, kink.t, next_dt());
     }
-    if (k == pending_.size())
-      pending_.clear();
-    else
+    if (k == pending_.size()) {
+      // A queue that grew past a few kinks (a burst) gives its memory back once drained, so
+      // that n agents hold only the kinks really pending, not each one's largest burst.
+      if (pending_.capacity() > 4)
+        std::vector<Kink>().swap(pending_);
+      else
+        pending_.clear();
+    } else
       pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(k));
     step_to(t);
     return state_;

@@ -146,6 +146,9 @@ template <class Plant, class Observer = LadrcObserver<double>>
 class Driver {
  public:
   using AgentType = Agent<Plant, Observer>;
+  /// Agents failing the observer's sufficient condition that get a warning each; the rest are
+  /// counted in one further warning ("observer condition: ...").
+  static constexpr Index kListedObserverWarnings = 8;
 
   Driver(Problem problem, Graph graph, Trigger<double> trigger, std::vector<AgentType> agents,
          DriverOptions options = {})
@@ -197,12 +200,15 @@ class Driver {
     gamma_bound_ = admissible_gamma(problem_.M_lo(), problem_.M_hi());
     kappa_bound_ = admissible_kappa(problem_.M_lo(), problem_.M_hi());
     check_trigger_admissible();
+    // One warning per failing agent for the first kListedObserverWarnings of them, then one
+    // that counts the rest (10^5 agents must not produce 10^5 warnings, nor megabytes of them).
+    Index failing = 0;
     for (Index i = 0; i < n; ++i) {
       const auto& a = agents_[static_cast<std::size_t>(i)];
       const double L = a.plant().lipschitz(), rb = a.plant().rho_b();
       if (!std::isnan(L)) {
         const auto c = a.observer().condition(L, std::isnan(rb) ? 0.0 : rb, a.plant().gain());
-        if (!c.holds) {
+        if (!c.holds && ++failing <= kListedObserverWarnings) {
           std::ostringstream os;
           os.precision(6);
           os << "observer: " << a.name()
@@ -212,6 +218,12 @@ class Driver {
         }
       }
     }
+    if (failing > kListedObserverWarnings)
+      warnings_.push_back(
+          "observer condition: " + std::to_string(failing - kListedObserverWarnings) +
+          " more agent(s) do not satisfy the paper's sufficient condition (" +
+          std::to_string(failing) + " of " + std::to_string(n) + " in all; only the first " +
+          std::to_string(kListedObserverWarnings) + " are listed)");
     agent_active_.assign(static_cast<std::size_t>(n), 1);
     row_active_.assign(static_cast<std::size_t>(m), 1);
     marks_.assign(static_cast<std::size_t>(n + m), Marks{});

@@ -81,12 +81,16 @@ class Problem {
                           std::to_string(raw_C_.rows()) + " (one per row of C)");
     if (!(std::isfinite(options_.cost_scale) && options_.cost_scale > 0.0))
       throw invalid_model("cost_scale = " + num(options_.cost_scale) + " must be finite and > 0");
-    if (agent_names_.empty())
+    if (agent_names_.empty()) {
+      agent_names_.reserve(static_cast<std::size_t>(n));
       for (Index i = 0; i < n; ++i)
         agent_names_.push_back("agent" + std::to_string(i));
-    if (constraint_names_.empty())
+    }
+    if (constraint_names_.empty()) {
+      constraint_names_.reserve(static_cast<std::size_t>(m()));
       for (Index l = 0; l < m(); ++l)
         constraint_names_.push_back("row" + std::to_string(l));
+    }
     if (static_cast<Index>(agent_names_.size()) != n ||
         static_cast<Index>(constraint_names_.size()) != m())
       throw invalid_model("names: expected " + std::to_string(n) + " agent names and " +
