@@ -153,6 +153,40 @@ TEST(Agent, AnsweringTheSameTimeTwiceDoesNotStepAgain) {
     EXPECT_EQ(s1[k], s2[k]);
 }
 
+TEST(Agent, TakenKinksAdvancedElsewhereGiveTheSameStateAsAdvanceTo) {
+  // take_kinks() + advance_through() (the Driver's batches) against advance_to() on a twin,
+  // on both paths; set_rate() after take_kinks() queues on the agent, not in the taken queue.
+  for (bool exact : {true, false}) {
+    IntegratorSettings s;
+    s.exact_linear = exact;
+    Agent<LinearPlant> a("x", LinearPlant(-2.0, 1.5, 0.3, -0.1), observer(0.05), 0.2);
+    Agent<LinearPlant> b = a;
+    a.enable_physical(s, 0.0);
+    b.enable_physical(s, 0.0);
+    const double rates[] = {1.0, -0.5, 0.25, 2.0, -1.0};
+    for (int k = 0; k < 3; ++k) {
+      a.set_rate(0.1 * k, rates[k]);
+      b.set_rate(0.1 * k, rates[k]);
+    }
+    Agent<LinearPlant>::KinkQueue taken{{9.0, 9.0, 9.0}};  // old contents are dropped
+    a.take_kinks(taken);
+    EXPECT_EQ(taken.size(), 3u);
+    EXPECT_EQ(a.pending_kinks(), 0u);
+    a.set_rate(0.35, rates[3]);  // a new kink while the taken ones are not yet worked off
+    EXPECT_EQ(a.pending_kinks(), 1u);
+    a.advance_through(taken, 0.3);
+    EXPECT_TRUE(taken.empty());
+    b.advance_to(0.3);
+    b.set_rate(0.35, rates[3]);
+    a.set_rate(0.5, rates[4]);
+    b.set_rate(0.5, rates[4]);
+    const auto sa = a.advance_to(0.8), sb = b.advance_to(0.8);
+    for (int k = 0; k < 4; ++k)
+      EXPECT_EQ(sa[k], sb[k]) << (exact ? "exact" : "odeint") << " component " << k;
+    EXPECT_EQ(a.exact(), exact);
+  }
+}
+
 TEST(Agent, NonlinearClosedLoopMatchesAnIndependentRk4) {
   // p(x) = -x - 0.5 sin x (nominal), truth p(x) + 0.3 x + (b + db) u with b = 2, db = 0.25.
   const double b = 2.0, db = 0.25, eps = 0.02, k1 = 2, k2 = 1, alpha = -5;

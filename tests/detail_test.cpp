@@ -1,22 +1,28 @@
 // Tests of etopt/detail: the indexed heap against a std::set reference under random
-// update / remove / pop sequences (ties broken by index), and the broadcast line against its
-// closed form z(t) = base + rate (t - t_base).
+// update / remove / pop sequences (ties broken by index), the broadcast line against its
+// closed form z(t) = base + rate (t - t_base), and the thread pool's start / finish (every item
+// once, the caller free in between, the first failure by item order).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "etopt/detail/broadcast_line.hpp"
 #include "etopt/detail/indexed_heap.hpp"
+#include "etopt/detail/thread_pool.hpp"
 
 namespace {
 
 using etopt::detail::BroadcastLine;
 using etopt::detail::IndexedHeap;
+using etopt::detail::ThreadPool;
 
 TEST(IndexedHeap, MatchesAnOrderedSetUnderRandomOperations) {
   std::mt19937_64 rng(1);
@@ -111,6 +117,46 @@ TEST(BroadcastLine, RandomRateChangesAgreeWithSummedSegments) {
   BroadcastLine<float> f(1.0f);
   f.set_rate(0.0f, 2.0f);
   EXPECT_FLOAT_EQ(f.value(0.5f), 2.0f);
+}
+
+TEST(ThreadPool, StartRunsEveryItemOnceAndFinishWaitsForThem) {
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    EXPECT_EQ(pool.threads(), threads);
+    for (std::size_t count : {std::size_t{0}, std::size_t{1}, std::size_t{1000}}) {
+      std::vector<int> hits(count, 0);
+      pool.start(count, [&](std::size_t i) { hits[i] += 1; });
+      EXPECT_TRUE(pool.open());
+      pool.finish();
+      EXPECT_FALSE(pool.open());
+      for (std::size_t i = 0; i < count; ++i)
+        EXPECT_EQ(hits[i], 1) << threads << " threads, item " << i;
+    }
+    pool.finish();  // nothing open: no effect
+    std::vector<int> again(50, 0);
+    pool.parallel_for(50, [&](std::size_t i) { again[i] += 1; });
+    EXPECT_EQ(std::count(again.begin(), again.end(), 1), 50);
+  }
+}
+
+TEST(ThreadPool, FinishRethrowsTheFirstFailureByItemOrder) {
+  for (int threads : {1, 2}) {
+    ThreadPool pool(threads);
+    std::vector<int> hits(100, 0);
+    pool.start(100, [&](std::size_t i) {
+      hits[i] += 1;
+      if (i == 70 || i == 30) throw std::runtime_error("item " + std::to_string(i));
+    });
+    try {
+      pool.finish();
+      ADD_FAILURE() << "no exception on " << threads << " threads";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "item 30");
+    }
+    EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), 100);  // the others still ran
+    EXPECT_FALSE(pool.open());
+    pool.parallel_for(3, [](std::size_t) {});  // usable afterwards
+  }
 }
 
 }  // namespace

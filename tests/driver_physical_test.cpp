@@ -239,10 +239,14 @@ TEST(DriverPhysical, NonlinearPlantWithQuarticCostsConverges) {
 
 // ---- engineering properties of the physical layer ----------------------------------------------
 
-TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCount) {
+// With a small kink_budget the plants are advanced in many batches, which threads >= 2 run
+// on workers while the optimisation layer goes on (Driver::start_batch). On the odeint path
+// the plant's trajectory does not depend on where it is stopped, so every sample must be
+// bit-identical for any budget and thread count.
+TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
   const auto r = etopt_test::random_instance(11);
   const Index N = r.n + r.m;
-  auto run = [&](int threads) {
+  auto run = [&](int threads, std::size_t budget) {
     std::vector<Agent<FunctionPlant>> agents;
     for (Index i = 0; i < r.n; ++i)
       agents.emplace_back(
@@ -252,21 +256,64 @@ TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCount) {
           observer(0.02), r.x0[i]);
     etopt::DriverOptions opt;
     opt.threads = threads;
+    opt.kink_budget = budget;
     const auto tp = Trigger<double>::automatic(TriggerRule::decentralized, N,
                                                etopt::admissible_gamma(r.M_lo(), r.M_hi()), 0.1);
     Driver<FunctionPlant> d(r.problem(), r.graph, Trigger<double>(tp, N), agents, opt);
     Recorder rec;
     rec.keep_samples = true;
-    d.run(2.0, 0.1, rec);
-    return rec.samples;
-  };
-  const auto one = run(1), two = run(2);
-  ASSERT_EQ(one.size(), two.size());
-  for (std::size_t k = 0; k < one.size(); ++k)
-    for (Index i = 0; i < r.n; ++i) {
-      EXPECT_EQ(one[k][i].x, two[k][i].x);
-      EXPECT_EQ(one[k][i].y, two[k][i].y);
+    d.run(2.0, 0.5, rec);
+    if (budget < 100) {
+      EXPECT_GT(rec.broadcasts.size(), 20 * budget) << "too few to batch";
     }
+    return rec;
+  };
+  const auto ref = run(1, std::size_t{1} << 16);
+  ASSERT_EQ(ref.samples.size(), 5u);
+  for (const auto& [threads, budget] : std::vector<std::pair<int, std::size_t>>{
+           {2, std::size_t{1} << 16}, {1, 5}, {2, 5}, {3, 5}, {2, 1}}) {
+    const auto other = run(threads, budget);
+    ASSERT_EQ(other.broadcasts.size(), ref.broadcasts.size());
+    ASSERT_EQ(other.samples.size(), ref.samples.size());
+    for (std::size_t k = 0; k < ref.samples.size(); ++k)
+      for (Index i = 0; i < r.n; ++i) {
+        const auto &a = ref.samples[k][i], &b = other.samples[k][i];
+        EXPECT_EQ(a.x, b.x) << threads << " threads, budget " << budget;
+        EXPECT_EQ(a.e_hat, b.e_hat);
+        EXPECT_EQ(a.ebar_hat, b.ebar_hat);
+        EXPECT_EQ(a.u, b.u);
+        EXPECT_EQ(a.y, b.y);
+      }
+  }
+}
+
+// The exact linear path restarts its closed form wherever the plant is stopped, so results
+// depend on the budget in the last bits only - and never on the thread count.
+TEST(DriverPhysical, ExactPathBatchesDoNotDependOnTheThreadCount) {
+  auto run = [&](int threads, std::size_t budget) {
+    const auto problem = etopt_test::example1_problem(0.04);
+    const auto tp =
+        Trigger<double>::automatic(TriggerRule::decentralized, 8,
+                                   etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
+    etopt::DriverOptions opt;
+    opt.threads = threads;
+    opt.kink_budget = budget;
+    Driver<LinearPlant> d(problem, etopt_test::example1_graph(), Trigger<double>(tp, 8),
+                          example1_agents(1, 0.01), opt);
+    Recorder rec;
+    d.run(3.0, 1.0, rec);
+    Eigen::Matrix<double, 4, 3> z;
+    for (Index i = 0; i < 4; ++i) {
+      EXPECT_TRUE(d.agent(i).exact());
+      for (int c = 0; c < 3; ++c)
+        z(i, c) = d.agent(i).state()[static_cast<std::size_t>(c)];
+    }
+    return z;
+  };
+  const auto one = run(1, 3);
+  EXPECT_EQ(one, run(2, 3));
+  EXPECT_EQ(one, run(3, 3));
+  EXPECT_LT((one - run(1, std::size_t{1} << 16)).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 TEST(DriverPhysical, NonFinitePlantStateNamesTheAgentAndTime) {
@@ -291,6 +338,28 @@ TEST(DriverPhysical, NonFinitePlantStateNamesTheAgentAndTime) {
     EXPECT_GT(e.time(), 0.3);
     EXPECT_LT(e.time(), 0.4);
   }
+  // Found inside a batch (kink_budget 2, no samples before t = 1): the same failure, reported
+  // after the same broadcasts, on 1 and on 2 threads.
+  std::vector<std::size_t> seen;
+  for (int threads : {1, 2}) {
+    etopt::DriverOptions opt;
+    opt.threads = threads;
+    opt.kink_budget = 2;
+    Driver<FunctionPlant> b(problem, etopt_test::example1_graph(), Trigger<double>(tp, 8), agents,
+                            opt);
+    Recorder brec;
+    try {
+      b.run(1.0, 0.0, brec);
+      ADD_FAILURE() << "no exception on " << threads << " threads";
+    } catch (const etopt::numerical_failure& e) {
+      EXPECT_EQ(e.who(), "bad");
+      EXPECT_GT(e.time(), 0.3);
+      EXPECT_LT(e.time(), 0.4);
+    }
+    seen.push_back(brec.broadcasts.size());
+  }
+  EXPECT_EQ(seen[0], seen[1]);
+  EXPECT_GT(seen[0], 0u);
 }
 
 }  // namespace

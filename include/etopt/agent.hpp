@@ -109,6 +109,20 @@ class Agent {
   /// Kinks queued for the physical layer.
   std::size_t pending_kinks() const noexcept { return pending_.size(); }
 
+  /// A kink of the plant's input: from t on, y = y_at + g (t' - t).
+  struct Kink {
+    double t, y, g;
+  };
+  using KinkQueue = std::vector<Kink>;
+  /// Moves the queued kinks into `out` (whose old contents are dropped) and leaves this queue
+  /// empty. The plant can then be advanced through them by advance_through(), on another
+  /// thread, while set_rate() keeps queueing new kinks here: advance_through() touches only the
+  /// physical layer's state, set_rate() only the broadcast line and this queue.
+  void take_kinks(KinkQueue& out) noexcept {
+    out.clear();
+    out.swap(pending_);
+  }
+
   // ---- physical layer -------------------------------------------------------------------
   /// Turns on the plant/observer simulation from time t0 (state as constructed).
   void enable_physical(const IntegratorSettings& settings, double t0 = 0.0) {
@@ -157,9 +171,16 @@ class Agent {
       state_ = {line_.value(t), 0.0, 0.0, line_.value(t)};
       return state_;
     }
+    return advance_through(pending_, t);
+  }
+
+  /// The physical layer's part of advance_to(): works through the kinks of `kinks` up to t
+  /// (removing them; they must be this agent's, in order, e.g. from take_kinks()) and advances
+  /// the plant to t. Requires the physical layer on.
+  const State& advance_through(KinkQueue& kinks, double t) {
     std::size_t k = 0;
-    for (; k < pending_.size() && pending_[k].t <= t; ++k) {
-      const Kink& kink = pending_[k];
+    for (; k < kinks.size() && kinks[k].t <= t; ++k) {
+      const Kink& kink = kinks[k];
       step_to(kink.t);
       py_ = kink.y;
       pt_ = kink.t;
@@ -167,15 +188,16 @@ class Agent {
       state_[3] = py_;
       if (!exact_) stepper_->initialize(state_, kink.t, next_dt());
     }
-    if (k == pending_.size()) {
+    if (k == kinks.size()) {
       // A queue that grew past a few kinks (a burst) gives its memory back once drained, so
       // that n agents hold only the kinks really pending, not each one's largest burst.
-      if (pending_.capacity() > 4)
-        std::vector<Kink>().swap(pending_);
+      if (kinks.capacity() > 4)
+        KinkQueue().swap(kinks);
       else
-        pending_.clear();
-    } else
-      pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(k));
+        kinks.clear();
+    } else {
+      kinks.erase(kinks.begin(), kinks.begin() + static_cast<std::ptrdiff_t>(k));
+    }
     step_to(t);
     return state_;
   }
@@ -203,9 +225,6 @@ class Agent {
   const State& state() const noexcept { return state_; }
 
  private:
-  struct Kink {
-    double t, y, g;
-  };
   struct System {
     const Agent* agent;
     void operator()(const State& s, State& ds, double t) const { agent->rhs(s, ds, t, agent->pg_); }
@@ -279,11 +298,14 @@ class Agent {
   }
 
   // Hot members first (the optimisation layer touches only these); the steppers live on
-  // the heap so that an agent stays a few cache lines.
+  // the heap so that an agent stays a few cache lines. The physical layer's members start on
+  // a cache line of their own: a worker thread writes them while the optimisation layer
+  // writes line_ and pending_ (Driver's batches), and a shared line would ping-pong.
   detail::BroadcastLine<double> line_;
-  std::vector<Kink> pending_;
-  double py_ = 0.0, pt_ = 0.0, pg_ = 0.0;  ///< the physical layer's input line
+  KinkQueue pending_;
   bool physical_ = false;
+  alignas(64) double py_ = 0.0;
+  double pt_ = 0.0, pg_ = 0.0;  ///< the physical layer's input line (py_ at pt_, slope pg_)
   bool started_ = false;
   bool exact_ = false;
   double z_t_ = 0.0;  ///< time of state_ on the exact path

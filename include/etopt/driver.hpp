@@ -69,7 +69,9 @@ struct DriverOptions {
   /// under the absolute / mixed rules). 0: automatic (max(1e4, 100 / min r_min, 4 / period));
   /// negative: no limit.
   double max_broadcast_rate = 0.0;
-  int threads = 1;                    ///< physical layer on this many threads (same results)
+  /// The physical layer on this many threads (same results for any value): the plants' queued
+  /// kinks are worked off by threads - 1 workers while the optimisation layer goes on.
+  int threads = 1;
   std::size_t kink_budget = 1 << 16;  ///< queued plant kinks before a forced catch-up
 };
 
@@ -277,6 +279,7 @@ class Driver {
       initialise(obs);
     else
       reschedule_beyond_horizon();
+    BatchGuard guard{this};
     View view(*this);
     std::size_t k = first_sample_index(output_dt);
     for (;;) {
@@ -364,6 +367,7 @@ class Driver {
     s.y = a.y(t);
     s.y_tilde = a.tilde();
     if (options_.physical) {
+      finish_batch();
       auto st = a.advance_to(t);
       s.x = st[0], s.e_hat = st[1], s.ebar_hat = st[2];
       s.u = a.control(st, t);
@@ -587,7 +591,7 @@ class Driver {
           phys_dirty_flag_[static_cast<std::size_t>(a)] = 1;
           phys_dirty_.push_back(a);
         }
-        if (++pending_total_ >= options_.kink_budget) catch_up(t, {});
+        if (++pending_total_ >= options_.kink_budget) start_batch(t);
       }
     } else {
       auto& v = virt_[static_cast<std::size_t>(a - n())];
@@ -681,6 +685,7 @@ class Driver {
   /// parallel (each agent is independent: results do not depend on the thread count).
   void catch_up(double t, const std::vector<Index>& agents) {
     if (!options_.physical || trigger_.rule() == TriggerRule::continuous) return;
+    finish_batch();
     work_.clear();
     for (Index i : phys_dirty_)
       work_.push_back(i);
@@ -696,6 +701,43 @@ class Driver {
       agents_[static_cast<std::size_t>(work_[k])].advance_to(t);
     });
   }
+
+  /// The kink budget is spent: every agent with queued kinks hands them to a batch that
+  /// brings its plant to t, run by the pool's workers while this thread goes on with the
+  /// optimisation layer (which never reads the plants). Without workers the batch runs here
+  /// and now. Either way its failures surface at the next catch-up of any kind (finish_batch),
+  /// so outputs, failures included, do not depend on the thread count.
+  void start_batch(double t) {
+    finish_batch();
+    batch_agents_.assign(phys_dirty_.begin(), phys_dirty_.end());
+    std::sort(batch_agents_.begin(), batch_agents_.end());  // memory order: fewer cache misses
+    for (Index i : phys_dirty_)
+      phys_dirty_flag_[static_cast<std::size_t>(i)] = 0;
+    phys_dirty_.clear();
+    pending_total_ = 0;
+    if (batch_kinks_.size() < batch_agents_.size()) batch_kinks_.resize(batch_agents_.size());
+    for (std::size_t k = 0; k < batch_agents_.size(); ++k)
+      agents_[static_cast<std::size_t>(batch_agents_[k])].take_kinks(batch_kinks_[k]);
+    batch_t_ = t;
+    pool_->start(batch_agents_.size(), [this](std::size_t k) {
+      auto& kinks = batch_kinks_[k];
+      agents_[static_cast<std::size_t>(batch_agents_[k])].advance_through(kinks, batch_t_);
+      typename AgentType::KinkQueue().swap(kinks);  // memory bounded by the pending kinks
+    });
+  }
+  /// Waits for the batch of start_batch() (if any) and rethrows its first failure.
+  void finish_batch() { pool_->finish(); }
+  /// On leaving run() by an exception: waits for the batch, dropping its failures (the one in
+  /// flight is reported).
+  struct BatchGuard {
+    Driver* d;
+    ~BatchGuard() {
+      try {
+        d->finish_batch();
+      } catch (...) {
+      }
+    }
+  };
 
   // ---- root location ------------------------------------------------------------------------
   /// First t >= t0 at which fires(t), to event_tol (the returned t satisfies fires(t)), or
@@ -1321,6 +1363,9 @@ class Driver {
 
   std::unique_ptr<detail::ThreadPool> pool_;
   std::vector<Index> traced_, phys_dirty_, work_;
+  std::vector<Index> batch_agents_;                         ///< the batch of start_batch()
+  std::vector<typename AgentType::KinkQueue> batch_kinks_;  ///< their kinks, by batch position
+  double batch_t_ = 0.0;
   std::vector<char> phys_dirty_flag_;
   std::size_t pending_total_ = 0;
   std::optional<KktSolution> optimum_;

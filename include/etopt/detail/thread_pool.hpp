@@ -1,7 +1,8 @@
 // etopt/detail/thread_pool.hpp - a small persistent pool for parallel_for over independent
-// items (the physical layer's agents). Results do not depend on the thread count: each item
-// is processed by exactly one thread, items share nothing, and the first failure by item
-// order is the one rethrown.
+// items (the physical layer's agents), also as start() ... finish() so that the calling thread
+// can go on with other work while the workers run the items. Results do not depend on the thread
+// count: each item is processed by exactly one thread, items share nothing, and the first failure
+// by item order is the one rethrown.
 #pragma once
 
 #include <atomic>
@@ -36,30 +37,57 @@ class ThreadPool {
   int threads() const noexcept { return static_cast<int>(workers_.size()) + 1; }
 
   /// Calls fn(i) for i in [0, count), spread over the pool and the calling thread.
-  void parallel_for(std::size_t count, const std::function<void(std::size_t)>& fn) {
+  void parallel_for(std::size_t count, std::function<void(std::size_t)> fn) {
+    start(count, std::move(fn));
+    finish();
+  }
+
+  /// Starts fn(i) for i in [0, count) on the pool's workers and returns at once; without
+  /// workers, runs them here and now. Failures are kept for finish(). The previous job must
+  /// be finished.
+  void start(std::size_t count, std::function<void(std::size_t)> fn) {
+    errors_.assign(count, nullptr);
+    open_ = true;
     if (count == 0) return;
-    if (workers_.empty() || count < 2) {
-      for (std::size_t i = 0; i < count; ++i)
-        fn(i);
+    if (workers_.empty()) {
+      for (std::size_t i = 0; i < count; ++i) {
+        try {
+          fn(i);
+        } catch (...) {
+          errors_[i] = std::current_exception();
+        }
+      }
       return;
     }
-    errors_.assign(count, nullptr);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      fn_ = &fn;
+      fn_ = std::move(fn);
       count_ = count;
       next_.store(0);
       busy_ = workers_.size();
       ++generation_;
     }
     wake_.notify_all();
-    run_items();
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return busy_ == 0; });
-    fn_ = nullptr;
+  }
+
+  /// Waits for the job of start(), working on its remaining items too, then rethrows the
+  /// first failure by item order. Does nothing when no job is open.
+  void finish() {
+    if (!open_) return;
+    open_ = false;
+    if (!workers_.empty() && count_ > 0) {
+      run_items();
+      std::unique_lock<std::mutex> lock(mutex_);
+      done_.wait(lock, [this] { return busy_ == 0; });
+      fn_ = nullptr;
+      count_ = 0;
+    }
     for (auto& e : errors_)
       if (e) std::rethrow_exception(e);
   }
+
+  /// True between start() and finish().
+  bool open() const noexcept { return open_; }
 
  private:
   void run_items() {
@@ -67,7 +95,7 @@ class ThreadPool {
       const std::size_t i = next_.fetch_add(1);
       if (i >= count_) return;
       try {
-        (*fn_)(i);
+        fn_(i);
       } catch (...) {
         errors_[i] = std::current_exception();
       }
@@ -94,12 +122,13 @@ class ThreadPool {
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable wake_, done_;
-  const std::function<void(std::size_t)>* fn_ = nullptr;
+  std::function<void(std::size_t)> fn_;
   std::size_t count_ = 0;
   std::atomic<std::size_t> next_{0};
   std::size_t busy_ = 0;
   std::size_t generation_ = 0;
   bool stop_ = false;
+  bool open_ = false;
   std::vector<std::exception_ptr> errors_;
 };
 
