@@ -3,7 +3,7 @@
 // inside Google Benchmark:
 //
 //   bench_run WORKLOAD [--n N] [--physical off|odeint|exact] [--t-end T] [--baseline]
-//             [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K]
+//             [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] [--kink-budget B]
 //
 // Prints one line of key=value pairs: setup (generation + Driver construction) and run wall
 // times, broadcasts, broadcasts per second and seconds per broadcast of run(), the smallest
@@ -12,7 +12,8 @@
 // propagations, about one per kink) and right-hand-side evaluations, and a checksum (FNV-1a) of
 // the broadcast sequence and of every agent's final sample (runs with different --threads must
 // print the same checksum). The model is moved into the Driver (no second copy). --threads K
-// sets DriverOptions::threads (the physical layer's catch-ups run on K threads).
+// sets DriverOptions::threads (the plants' batches run on K - 1 workers while the optimisation
+// layer goes on), --kink-budget B DriverOptions::kink_budget (kinks queued per batch).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: %s W1|W2|W3|W4 [--n N] [--physical off|odeint|exact] [--t-end T] "
-                 "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K]\n",
+                 "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] [--kink-budget B]\n",
                  argv[0]);
     return 2;
   }
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   double r_min_ratio = 0.1;
   bool baseline = false, uniform = false, sample = true;
   int threads = 1;
+  std::size_t kink_budget = 0;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -73,6 +75,8 @@ int main(int argc, char** argv) {
       uniform = true;
     } else if (a == "--threads") {
       threads = std::atoi(value().c_str());
+    } else if (a == "--kink-budget") {
+      kink_budget = static_cast<std::size_t>(std::atol(value().c_str()));
     } else if (a == "--no-sample") {
       sample = false;
     } else {
@@ -95,6 +99,7 @@ int main(int argc, char** argv) {
     return make_workload(name, n, physical, t_end);
   }();
   w.options.threads = threads;
+  if (kink_budget > 0) w.options.kink_budget = kink_budget;
   const double gen_s = seconds_since(t0);
   const Index agents = w.n();
   const double horizon = w.t_end;

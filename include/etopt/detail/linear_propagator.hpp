@@ -9,30 +9,19 @@
 // Between kinks y(t) = y0 + g (t - t0), whose particular solution is z_p = P y + Q g with
 // P = -A^-1 B, Q = A^-1 P, so
 //     z(t0 + tau) = P y(t0 + tau) + Q g + e^{A tau} (z(t0) - P y0 - Q g).
-// e^{A tau} is computed by scaling and squaring a degree-10 Taylor polynomial, in balanced
-// coordinates w = [x, e^, eps ebar^] (the 1/eps^2 row would otherwise dominate the norm).
+// e^{A tau} is Eigen's matrix exponential (unsupported/Eigen/MatrixFunctions: Higham's
+// scaling and squaring with a Pade approximant of degree 3 to 13 chosen by the norm), in
+// balanced coordinates w = [x, e^, eps ebar^] (the 1/eps^2 row would otherwise dominate the
+// norm). Measured against a long double Taylor reference for Example 1's plants: relative
+// error 2e-16 at the usual intervals (||A tau|| ~ 4 - 9), 3e-15 at ||A tau|| = 31.
 #pragma once
 
 #include <Eigen/Dense>
+#include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
 #include <optional>
 
 namespace etopt::detail {
-
-/// e^X for a 3x3 matrix: scaling and squaring, Taylor degree 10 on ||X/2^s||_1 <= 1/4
-/// (truncation below 1e-14 relative).
-inline Eigen::Matrix3d expm3(const Eigen::Matrix3d& X) {
-  const double norm = X.cwiseAbs().colwise().sum().maxCoeff();
-  int s = 0;
-  if (norm > 0.25) s = static_cast<int>(std::ceil(std::log2(norm / 0.25)));
-  const Eigen::Matrix3d Y = X * std::ldexp(1.0, -s);
-  Eigen::Matrix3d E = Eigen::Matrix3d::Identity();
-  for (int k = 10; k >= 1; --k)
-    E = Eigen::Matrix3d::Identity() + (Y * E) / static_cast<double>(k);
-  for (int i = 0; i < s; ++i)
-    E = E * E;
-  return E;
-}
 
 class LinearPropagator {
  public:
@@ -63,7 +52,7 @@ class LinearPropagator {
   /// and slope g.
   Eigen::Vector3d propagate(const Eigen::Vector3d& z0, double tau, double y0, double y1, double g) {
     if (tau != last_tau_) {
-      E_ = expm3(A_ * tau);
+      E_ = (A_ * tau).exp();
       last_tau_ = tau;
     }
     const Eigen::Vector3d w0(z0[0], z0[1], z0[2] * eps_);
