@@ -5,7 +5,7 @@
 # folder (default build-bench), configured with
 #   cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DETOPT_BUILD_BENCH=ON
 #   cmake --build build-bench -j2 --target bench_driver bench_run etopt_sim
-# Takes about 25 minutes on the 2-core machine of bench/README.md.
+# Takes about 30 minutes on the 2-core machine of bench/README.md.
 set -u
 out=${1:?usage: bench/run_table.sh OUTDIR [BUILD]}
 mkdir -p "$out"
@@ -31,8 +31,12 @@ for p in off exact; do
     /usr/bin/time -v "$B"/bench_run W3 --n 100000 --physical $p --threads $t > "$out/run_1e5_${p}_t$t.txt" 2> "$out/run_1e5_${p}_t$t.time"
   done
 done
-for t in 1 2; do
-  /usr/bin/time -v "$B"/bench_run W3 --n 100000 --physical odeint --t-end 0.5 --threads $t > "$out/run_1e5_odeint_t$t.txt" 2> "$out/run_1e5_odeint_t$t.time"
+# the thread speedup rows: three alternating repetitions each (the median is reported)
+for r in 1 2 3; do
+  for t in 1 2; do
+    /usr/bin/time -v "$B"/bench_run W3 --n 100000 --physical odeint --t-end 0.5 --threads $t > "$out/run_1e5_odeint_t${t}_r$r.txt" 2> "$out/run_1e5_odeint_t${t}_r$r.time"
+    /usr/bin/time -v "$B"/bench_run W3 --n 100000 --physical exact --t-end 1 --threads $t > "$out/run_1e5_exact1_t${t}_r$r.txt" 2> "$out/run_1e5_exact1_t${t}_r$r.time"
+  done
 done
 log "W4 scaling"
 for n in 100 1000 10000; do "$B"/bench_run W4 --n $n --physical off; "$B"/bench_run W4 --n $n --physical exact; done > "$out/w4.txt" 2>&1
