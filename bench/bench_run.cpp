@@ -30,7 +30,8 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: %s W1|W2|W3|W4 [--n N] [--physical off|odeint|exact] [--t-end T] "
-                 "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] [--kink-budget B]\n",
+                 "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] "
+                 "[--kink-budget B]\n",
                  argv[0]);
     return 2;
   }

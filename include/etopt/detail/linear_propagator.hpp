@@ -17,9 +17,9 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
 #include <optional>
+#include <unsupported/Eigen/MatrixFunctions>
 
 namespace etopt::detail {
 
