@@ -275,11 +275,11 @@ class Driver {
       run_continuous(t_end, output_dt, obs);
       return;
     }
+    BatchGuard guard{this};  // before initialise(): its first rates can already start a batch
     if (!started_)
       initialise(obs);
     else
       reschedule_beyond_horizon();
-    BatchGuard guard{this};
     View view(*this);
     std::size_t k = first_sample_index(output_dt);
     for (;;) {
@@ -686,15 +686,8 @@ class Driver {
   void catch_up(double t, const std::vector<Index>& agents) {
     if (!options_.physical || trigger_.rule() == TriggerRule::continuous) return;
     finish_batch();
-    work_.clear();
-    for (Index i : phys_dirty_)
-      work_.push_back(i);
-    for (Index i : agents)
-      if (!phys_dirty_flag_[static_cast<std::size_t>(i)]) work_.push_back(i);
-    for (Index i : phys_dirty_)
-      phys_dirty_flag_[static_cast<std::size_t>(i)] = 0;
-    phys_dirty_.clear();
-    pending_total_ = 0;
+    take_dirty(work_);
+    work_.insert(work_.end(), agents.begin(), agents.end());
     std::sort(work_.begin(), work_.end());
     work_.erase(std::unique(work_.begin(), work_.end()), work_.end());
     pool_->parallel_for(work_.size(), [&](std::size_t k) {
@@ -702,6 +695,15 @@ class Driver {
     });
   }
 
+  /// Replaces `out` by the agents with kinks queued since the last catch-up or batch, and
+  /// starts a new count.
+  void take_dirty(std::vector<Index>& out) {
+    out.assign(phys_dirty_.begin(), phys_dirty_.end());
+    for (Index i : phys_dirty_)
+      phys_dirty_flag_[static_cast<std::size_t>(i)] = 0;
+    phys_dirty_.clear();
+    pending_total_ = 0;
+  }
   /// The kink budget is spent: every agent with queued kinks hands them to a batch that
   /// brings its plant to t, run by the pool's workers while this thread goes on with the
   /// optimisation layer (which never reads the plants). Without workers the batch runs here
@@ -709,12 +711,8 @@ class Driver {
   /// so outputs, failures included, do not depend on the thread count.
   void start_batch(double t) {
     finish_batch();
-    batch_agents_.assign(phys_dirty_.begin(), phys_dirty_.end());
+    take_dirty(batch_agents_);
     std::sort(batch_agents_.begin(), batch_agents_.end());  // memory order: fewer cache misses
-    for (Index i : phys_dirty_)
-      phys_dirty_flag_[static_cast<std::size_t>(i)] = 0;
-    phys_dirty_.clear();
-    pending_total_ = 0;
     if (batch_kinks_.size() < batch_agents_.size()) batch_kinks_.resize(batch_agents_.size());
     for (std::size_t k = 0; k < batch_agents_.size(); ++k)
       agents_[static_cast<std::size_t>(batch_agents_[k])].take_kinks(batch_kinks_[k]);
