@@ -14,7 +14,9 @@
 // print the same checksum). The model is moved into the Driver (no second copy). --threads K
 // sets DriverOptions::threads (the plants' batches run on K - 1 workers while the optimisation
 // layer goes on), --kink-budget B DriverOptions::kink_budget (kinks queued per batch).
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -26,15 +28,54 @@
 
 using namespace etopt_bench;
 
+namespace {
+
+void usage(std::FILE* to, const char* argv0) {
+  std::fprintf(to,
+               "usage: %s W1|W2|W3|W4 [--n N] [--physical off|odeint|exact] [--t-end T] "
+               "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] "
+               "[--kink-budget B]\n",
+               argv0);
+}
+
+/// The whole of text as a number (strtod), or exits with status 2 naming the option.
+double number(const std::string& option, const std::string& text, double least) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || v < least) {
+    std::fprintf(stderr, "bench_run: %s %s: expected a number >= %g\n", option.c_str(),
+                 text.c_str(), least);
+    std::exit(2);
+  }
+  return v;
+}
+
+int run(int argc, char** argv);
+
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr,
-                 "usage: %s W1|W2|W3|W4 [--n N] [--physical off|odeint|exact] [--t-end T] "
-                 "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] "
-                 "[--kink-budget B]\n",
-                 argv[0]);
+    usage(stderr, argv[0]);
     return 2;
   }
+  const std::string first = argv[1];
+  if (first == "-h" || first == "--help") {
+    usage(stdout, argv[0]);
+    return 0;
+  }
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_run: %s\n", e.what());
+    return 2;
+  }
+}
+
+namespace {
+
+int run(int argc, char** argv) {
   const std::string name = argv[1];
   Index n = 1000;
   Physical physical = Physical::off;
@@ -47,13 +88,13 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
       if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s needs a value\n", a.c_str());
+        std::fprintf(stderr, "bench_run: %s needs a value\n", a.c_str());
         std::exit(2);
       }
       return argv[++i];
     };
     if (a == "--n") {
-      n = std::atol(value().c_str());
+      n = static_cast<Index>(number(a, value(), 1));
     } else if (a == "--physical") {
       const std::string p = value();
       if (p == "off")
@@ -63,25 +104,27 @@ int main(int argc, char** argv) {
       else if (p == "exact")
         physical = Physical::exact;
       else {
-        std::fprintf(stderr, "--physical %s: expected off, odeint or exact\n", p.c_str());
+        std::fprintf(stderr, "bench_run: --physical %s: expected off, odeint or exact\n",
+                     p.c_str());
         return 2;
       }
     } else if (a == "--t-end") {
-      t_end = std::atof(value().c_str());
+      t_end = number(a, value(), 0);
     } else if (a == "--baseline") {
       baseline = true;
     } else if (a == "--r-min-ratio") {
-      r_min_ratio = std::atof(value().c_str());
+      r_min_ratio = number(a, value(), 0);
     } else if (a == "--uniform-gamma") {
       uniform = true;
     } else if (a == "--threads") {
-      threads = std::atoi(value().c_str());
+      threads = static_cast<int>(number(a, value(), 1));
     } else if (a == "--kink-budget") {
-      kink_budget = static_cast<std::size_t>(std::atol(value().c_str()));
+      kink_budget = static_cast<std::size_t>(number(a, value(), 1));
     } else if (a == "--no-sample") {
       sample = false;
     } else {
-      std::fprintf(stderr, "unknown argument %s\n", a.c_str());
+      std::fprintf(stderr, "bench_run: unknown argument %s\n", a.c_str());
+      usage(stderr, argv[0]);
       return 2;
     }
   }
@@ -162,3 +205,5 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(digest.value));
   return 0;
 }
+
+}  // namespace

@@ -1,6 +1,7 @@
 // output.cpp - CSV streaming, atomic renames, summary.json.
 #include "output.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "config.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace etopt_sim {
@@ -18,8 +20,6 @@ namespace etopt_sim {
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr std::size_t flush_size = 1 << 20;
 
 [[noreturn]] void io_error(const std::string& what, const std::string& path, int err = errno) {
   throw OutputError(what + " '" + path + "': " + std::strerror(err));
@@ -32,47 +32,41 @@ void write_all(std::FILE* f, const char* data, std::size_t size, const std::stri
     io_error("cannot write", path, errno ? errno : EIO);
 }
 
-/// fflush + fsync + fclose, each checked (a full disk may show only at one of them).
-void close_checked(std::FILE*& f, const std::string& path) {
+/// fflush + fsync (when sync) + fclose, each checked (a full disk may show only at one of
+/// them).
+void close_checked(std::FILE*& f, const std::string& path, bool sync = true) {
   std::FILE* g = f;
   f = nullptr;
   errno = 0;
   int err = 0;
   if (std::fflush(g) != 0 || std::ferror(g)) err = errno ? errno : EIO;
-  if (!err && ::fsync(::fileno(g)) != 0 && errno != EINVAL && errno != EROFS) err = errno;
+  if (sync && !err && ::fsync(::fileno(g)) != 0 && errno != EINVAL && errno != EROFS) err = errno;
   if (std::fclose(g) != 0 && !err) err = errno ? errno : EIO;
   if (err) io_error("cannot write", path, err);
 }
 
-void append_number(std::string& out, double v) {
-  if (std::isnan(v)) {
-    out += "nan";
-    return;
-  }
-  if (std::isinf(v)) {
-    out += v > 0 ? "inf" : "-inf";
-    return;
-  }
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
+/// Writes v in the shortest form that reads back to the same double (nan / inf / -inf as
+/// words) at out, which has room for 32 characters; returns the end.
+char* put_number(char* out, double v) {
+  if (std::isnan(v)) return std::copy_n("nan", 3, out);
+  if (std::isinf(v)) return v > 0 ? std::copy_n("inf", 3, out) : std::copy_n("-inf", 4, out);
+  return std::to_chars(out, out + 32, v).ptr;
 }
 
 }  // namespace
 
 std::string format_number(double v) {
-  std::string s;
-  append_number(s, v);
-  return s;
+  char buf[32];
+  return std::string(buf, put_number(buf, v));
 }
 
 CsvFile::CsvFile(const std::string& path, std::string_view header) : path_(path) {
   const std::string part = path + ".part";
   file_ = std::fopen(part.c_str(), "wb");
   if (!file_) io_error("cannot create", part);
-  buffer_.reserve(flush_size + 4096);
-  buffer_.append(header);
-  buffer_ += '\n';
+  buffer_ = std::make_unique<char[]>(kCapacity);
+  put(header.data(), header.size());
+  put("\n", 1);
 }
 
 CsvFile::CsvFile(CsvFile&& other) noexcept {
@@ -85,8 +79,10 @@ CsvFile& CsvFile::operator=(CsvFile&& other) noexcept {
     path_ = std::move(other.path_);
     file_ = other.file_;
     buffer_ = std::move(other.buffer_);
+    size_ = other.size_;
     first_ = other.first_;
     other.file_ = nullptr;
+    other.size_ = 0;
   }
   return *this;
 }
@@ -95,28 +91,60 @@ CsvFile::~CsvFile() {
   abandon();
 }
 
+void CsvFile::put(const char* data, std::size_t k) {
+  if (k > kCapacity) {
+    flush();
+    if (file_) write_all(file_, data, k, path_ + ".part");
+    return;
+  }
+  std::memcpy(room(k), data, k);
+  size_ += k;
+}
+
 CsvFile& CsvFile::field(double v) {
   sep();
-  append_number(buffer_, v);
+  char* p = room(32);
+  size_ = static_cast<std::size_t>(put_number(p, v) - buffer_.get());
   return *this;
 }
 
 CsvFile& CsvFile::field(std::string_view s) {
   sep();
-  buffer_.append(s);
+  put(s.data(), s.size());
   return *this;
 }
 
 void CsvFile::end_row() {
-  buffer_ += '\n';
+  put("\n", 1);
   first_ = true;
-  if (buffer_.size() >= flush_size) flush();
+  if (size_ >= kFlushAt) flush();
 }
 
 void CsvFile::flush() {
+  if (!file_) {
+    size_ = 0;
+    return;
+  }
+  const std::size_t k = size_;
+  size_ = 0;
+  write_all(file_, buffer_.get(), k, path_ + ".part");
+}
+
+void CsvFile::start_sync() {
   if (!file_) return;
-  write_all(file_, buffer_.data(), buffer_.size(), path_ + ".part");
-  buffer_.clear();
+  try {
+    flush();
+    errno = 0;
+    if (std::fflush(file_) != 0) io_error("cannot write", path_ + ".part", errno ? errno : EIO);
+  } catch (...) {
+    abandon();
+    throw;
+  }
+#ifdef __linux__
+  // A hint: the fsync in finish() reports any error. Started for every file before the first
+  // fsync, the writebacks overlap and one journal commit covers them all.
+  ::sync_file_range(::fileno(file_), 0, 0, SYNC_FILE_RANGE_WRITE);
+#endif
 }
 
 void CsvFile::finish() {
@@ -142,8 +170,8 @@ void CsvFile::unpublish() noexcept {
 
 void CsvFile::abandon() noexcept {
   if (!file_) return;
-  if (!buffer_.empty()) std::fwrite(buffer_.data(), 1, buffer_.size(), file_);
-  buffer_.clear();
+  if (size_ > 0) std::fwrite(buffer_.get(), 1, size_, file_);
+  size_ = 0;
   std::fclose(file_);
   file_ = nullptr;
 }
@@ -169,7 +197,7 @@ void prepare_output_dir(const std::string& dir) {
   }
 }
 
-void write_json_part(const std::string& path, const nlohmann::ordered_json& j) {
+void write_json_part(const std::string& path, const nlohmann::ordered_json& j, bool sync) {
   const std::string part = path + ".part";
   std::FILE* f = std::fopen(part.c_str(), "wb");
   if (!f) io_error("cannot create", part);
@@ -178,7 +206,7 @@ void write_json_part(const std::string& path, const nlohmann::ordered_json& j) {
     const std::string text =
         j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
     write_all(f, text.data(), text.size(), part);
-    close_checked(f, part);
+    close_checked(f, part, sync);
   } catch (...) {
     if (f) std::fclose(f);
     std::remove(part.c_str());
@@ -195,8 +223,8 @@ void publish_json(const std::string& path) {
   }
 }
 
-void write_json_file(const std::string& path, const nlohmann::ordered_json& j) {
-  write_json_part(path, j);
+void write_json_file(const std::string& path, const nlohmann::ordered_json& j, bool sync) {
+  write_json_part(path, j, sync);
   publish_json(path);
 }
 

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdio>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -42,6 +43,10 @@ class CsvFile {
   CsvFile& field(double v);
   CsvFile& field(std::string_view s);
   void end_row();
+  /// Writes out what is buffered and starts the file's writeback to the disk (Linux:
+  /// sync_file_range), so that the fsyncs of several files overlap; throws OutputError on a
+  /// write error (and abandons the file). finish() still syncs.
+  void start_sync();
   /// Flushes, syncs and closes PATH.part; throws OutputError if any of it fails (nothing is
   /// renamed, so a write error never leaves a file that looks complete).
   void finish();
@@ -54,14 +59,25 @@ class CsvFile {
   const std::string& path() const { return path_; }
 
  private:
+  /// A row is written to the file once the buffer holds more than this; a 64 KiB buffer stays
+  /// in the cache and its pages are touched once (a larger one only adds page faults).
+  static constexpr std::size_t kFlushAt = std::size_t{48} << 10;
+  static constexpr std::size_t kCapacity = std::size_t{64} << 10;
   void flush();
+  /// Room for k more bytes (flushes if needed; k <= kCapacity).
+  char* room(std::size_t k) {
+    if (size_ + k > kCapacity) flush();
+    return buffer_.get() + size_;
+  }
+  void put(const char* data, std::size_t k);
   void sep() {
-    if (!first_) buffer_ += ',';
+    if (!first_) put(",", 1);
     first_ = false;
   }
   std::string path_;
   std::FILE* file_ = nullptr;
-  std::string buffer_;
+  std::unique_ptr<char[]> buffer_;
+  std::size_t size_ = 0;
   bool first_ = true;
 };
 
@@ -71,10 +87,11 @@ void prepare_output_dir(const std::string& dir);
 const std::vector<std::string>& output_files();
 
 /// Writes j to path atomically (path.part, then rename). On failure path is untouched and
-/// path.part is removed.
-void write_json_file(const std::string& path, const nlohmann::ordered_json& j);
+/// path.part is removed. sync = false skips the fsync (the "running" summary: a crash of the
+/// machine can lose it, but what it would leave never says "ok").
+void write_json_file(const std::string& path, const nlohmann::ordered_json& j, bool sync = true);
 /// The two halves of write_json_file: write (and sync) path.part, then rename it to path.
-void write_json_part(const std::string& path, const nlohmann::ordered_json& j);
+void write_json_part(const std::string& path, const nlohmann::ordered_json& j, bool sync = true);
 void publish_json(const std::string& path);
 
 /// The config tree as JSON: numbers, booleans and null where the YAML says so, else strings.

@@ -573,6 +573,9 @@ class Recorder : public etopt::NullObserver {
   /// Flushes, syncs and closes the CSV files (still .part); throws OutputError on a write error.
   void finish() {
     progress_.clear();
+    traces_.start_sync();
+    multipliers_.start_sync();
+    events_.start_sync();
     traces_.finish();
     multipliers_.finish();
     events_.finish();
@@ -845,7 +848,8 @@ void run(const Spec& spec, const RunOptions& options) {
   try {
     prepare_output_dir(dir);
     prepared = true;
-    write_json_file(summary_path, summary_head(spec, &model));
+    // Not synced: the CSVs' syncs at the commit make it durable before anything says "ok".
+    write_json_file(summary_path, summary_head(spec, &model), false);
     auto& drv = *model.driver;
     rec = std::make_unique<Recorder>(spec, drv, dir, options);
     drv.run(spec.sim.t_end, spec.sim.output_dt, *rec);

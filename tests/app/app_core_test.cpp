@@ -3,7 +3,9 @@
 // stop conditions (interrupt flag, budgets) without spawning a process.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -163,3 +165,46 @@ TEST(Stop, BudgetsEndTheRunAsInterrupted) {
 }
 
 }  // namespace
+
+// The CSV writer buffers 64 KiB and writes rows out as it goes: rows that cross the buffer's
+// end, a field longer than the whole buffer, and the words for non-finite numbers must come
+// out byte for byte as written, each number reading back (strtod) to the same double.
+TEST(CsvFile, RowsAcrossTheBufferAndAFieldLongerThanItReadBackExactly) {
+  const fs::path dir = scratch("csv");
+  fs::create_directories(dir);
+  const std::string path = (dir / "t.csv").string();
+  const std::string huge(200000, 'h');
+  const int rows = 30000;
+  auto value = [](int i) { return 1.0 / (i + 3) + i * 1e-7; };
+  {
+    etopt_sim::CsvFile f(path, "i,v,name");
+    for (int i = 0; i < rows; ++i) {
+      f.field(static_cast<double>(i))
+          .field(value(i))
+          .field(i == 777 ? huge : "a" + std::to_string(i));
+      f.end_row();
+    }
+    f.field(std::nan("")).field(1.0 / 0.0).field(-1.0 / 0.0);
+    f.end_row();
+    f.start_sync();
+    f.finish();
+    f.publish();
+  }
+  std::istringstream in(read(path));
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "i,v,name");
+  for (int i = 0; i < rows; ++i) {
+    ASSERT_TRUE(std::getline(in, line)) << "row " << i;
+    const auto c1 = line.find(','), c2 = line.find(',', c1 + 1);
+    ASSERT_NE(c2, std::string::npos) << line.substr(0, 80);
+    EXPECT_EQ(std::strtod(line.substr(0, c1).c_str(), nullptr), static_cast<double>(i));
+    EXPECT_EQ(std::strtod(line.substr(c1 + 1, c2 - c1 - 1).c_str(), nullptr), value(i)) << i;
+    EXPECT_EQ(line.substr(c2 + 1), i == 777 ? huge : "a" + std::to_string(i));
+  }
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "nan,inf,-inf");
+  EXPECT_FALSE(std::getline(in, line));
+  EXPECT_FALSE(fs::exists(path + ".part"));
+  fs::remove_all(dir);
+}
