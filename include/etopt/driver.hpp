@@ -745,9 +745,18 @@ class Driver {
     if (fires(t0)) return t0;
     const double tol = options_.event_tol;
     const double limit = horizon_ + 1.0;
+    // Locate well below event_tol, so that roots that coincide mathematically (uniform gamma:
+    // every agent's root is t_k + gamma) land in one instant and distinct roots do not.
+    const double target = tol / 64.0;
     double lo = t0, hi = std::numeric_limits<double>::infinity();
     if (options_.predict_roots && std::isfinite(predicted)) {
       if (predicted > limit) return std::numeric_limits<double>::infinity();
+      // A closed-form prediction is usually right to a few ulps: a bracket of width target
+      // around it is the answer without bisecting (two evaluations instead of ~10).
+      {
+        const double a = std::max(t0, predicted - 0.5 * target), b = predicted + 0.5 * target;
+        if (a < b && (a == t0 || !fires(a)) && fires(b)) return b;
+      }
       double w = 2.0 * tol;
       for (int attempt = 0; attempt < 8 && !std::isfinite(hi); ++attempt, w *= 16.0) {
         const double a = std::max(t0, predicted - w), b = predicted + w;
@@ -770,9 +779,6 @@ class Driver {
         h *= 2.0;
       }
     }
-    // Locate well below event_tol, so that roots that coincide mathematically (uniform gamma:
-    // every agent's root is t_k + gamma) land in one instant and distinct roots do not.
-    const double target = tol / 64.0;
     while (hi - lo > target) {
       const double mid = lo + 0.5 * (hi - lo);
       if (mid <= lo || mid >= hi) break;
