@@ -187,6 +187,42 @@ TEST(Agent, TakenKinksAdvancedElsewhereGiveTheSameStateAsAdvanceTo) {
   }
 }
 
+TEST(Agent, AdoptedKinkQueueIsUsedOnlyWhenTheAgentHasNone) {
+  // The Driver's recycling: after take_kinks() into a queue without memory the agent holds none;
+  // adopt_kink_queue() gives it a drained queue (its old contents dropped), which the next kinks
+  // fill; an agent that still holds memory or kinks keeps its own queue.
+  Agent<LinearPlant> a("x", LinearPlant(-2.0, 1.5, 0.3, -0.1), observer(0.05), 0.2);
+  Agent<LinearPlant> b = a;
+  IntegratorSettings s;
+  a.enable_physical(s, 0.0);
+  b.enable_physical(s, 0.0);
+  a.set_rate(0.0, 1.0);
+  b.set_rate(0.0, 1.0);
+  EXPECT_FALSE(a.kink_queue_unallocated());
+  Agent<LinearPlant>::KinkQueue taken;
+  a.take_kinks(taken);
+  EXPECT_TRUE(a.kink_queue_unallocated());
+  Agent<LinearPlant>::KinkQueue spare;
+  spare.reserve(4);
+  spare.push_back({7.0, 7.0, 7.0});
+  a.adopt_kink_queue(spare);
+  EXPECT_FALSE(a.kink_queue_unallocated());
+  EXPECT_EQ(a.pending_kinks(), 0u);  // the spare's stale kink is not a kink of this agent
+  EXPECT_EQ(spare.capacity(), 0u);
+  a.set_rate(0.2, -0.5);
+  Agent<LinearPlant>::KinkQueue other;
+  other.reserve(2);
+  a.adopt_kink_queue(other);  // a has a kink queued: keeps its queue
+  EXPECT_EQ(other.capacity(), 2u);
+  EXPECT_EQ(a.pending_kinks(), 1u);
+  a.advance_through(taken, 0.1);
+  b.advance_to(0.1);  // the same propagation intervals, so the states agree bit for bit
+  b.set_rate(0.2, -0.5);
+  const auto sa = a.advance_to(0.5), sb = b.advance_to(0.5);
+  for (int k = 0; k < 4; ++k)
+    EXPECT_EQ(sa[k], sb[k]) << "component " << k;
+}
+
 TEST(Agent, NonlinearClosedLoopMatchesAnIndependentRk4) {
   // p(x) = -x - 0.5 sin x (nominal), truth p(x) + 0.3 x + (b + db) u with b = 2, db = 0.25.
   const double b = 2.0, db = 0.25, eps = 0.02, k1 = 2, k2 = 1, alpha = -5;

@@ -122,6 +122,16 @@ class Agent {
     out.clear();
     out.swap(pending_);
   }
+  /// True when the kink queue holds no memory (e.g. after take_kinks() into a queue without
+  /// any): the next kink would allocate.
+  bool kink_queue_unallocated() const noexcept { return pending_.capacity() == 0; }
+  /// Gives this agent's unallocated, empty kink queue the memory of q (left empty without
+  /// memory): recycles queues that a batch has drained instead of allocating new ones.
+  void adopt_kink_queue(KinkQueue& q) noexcept {
+    if (!pending_.empty() || pending_.capacity() != 0) return;
+    q.clear();
+    pending_.swap(q);
+  }
 
   // ---- physical layer -------------------------------------------------------------------
   /// Turns on the plant/observer simulation from time t0 (state as constructed).

@@ -585,6 +585,10 @@ class Driver {
     if (a < n()) {
       auto& ag = agents_[static_cast<std::size_t>(a)];
       if (ag.rate() == r) return;
+      if (ag.physical() && !spare_kinks_.empty() && ag.kink_queue_unallocated()) {
+        ag.adopt_kink_queue(spare_kinks_.back());
+        spare_kinks_.pop_back();
+      }
       ag.set_rate(t, r);
       if (ag.physical()) {
         if (!phys_dirty_flag_[static_cast<std::size_t>(a)]) {
@@ -714,13 +718,21 @@ class Driver {
     take_dirty(batch_agents_);
     std::sort(batch_agents_.begin(), batch_agents_.end());  // memory order: fewer cache misses
     if (batch_kinks_.size() < batch_agents_.size()) batch_kinks_.resize(batch_agents_.size());
-    for (std::size_t k = 0; k < batch_agents_.size(); ++k)
-      agents_[static_cast<std::size_t>(batch_agents_[k])].take_kinks(batch_kinks_[k]);
+    // The previous batch drained its queues (keeping a few kinks' memory each): they become
+    // spares that agents adopt at their next kink, so that in steady state neither thread
+    // allocates or frees, and the agents handed over hold no queue memory until they kink again
+    // (memory stays bounded by the pending kinks plus one batch).
+    for (std::size_t k = 0; k < batch_agents_.size(); ++k) {
+      auto& slot = batch_kinks_[k];
+      if (slot.capacity() != 0) spare_kinks_.push_back(std::move(slot));
+      agents_[static_cast<std::size_t>(batch_agents_[k])].take_kinks(slot);
+    }
     batch_t_ = t;
     pool_->start(batch_agents_.size(), [this](std::size_t k) {
       auto& kinks = batch_kinks_[k];
+      // advance_through leaves the queue empty with at most a few kinks' memory (a spare at
+      // the next start_batch()).
       agents_[static_cast<std::size_t>(batch_agents_[k])].advance_through(kinks, batch_t_);
-      typename AgentType::KinkQueue().swap(kinks);  // memory bounded by the pending kinks
     });
   }
   /// Waits for the batch of start_batch() (if any) and rethrows its first failure.
@@ -1369,6 +1381,7 @@ class Driver {
   std::vector<Index> traced_, phys_dirty_, work_;
   std::vector<Index> batch_agents_;                         ///< the batch of start_batch()
   std::vector<typename AgentType::KinkQueue> batch_kinks_;  ///< their kinks, by batch position
+  std::vector<typename AgentType::KinkQueue> spare_kinks_;  ///< drained queues, for adoption
   double batch_t_ = 0.0;
   std::vector<char> phys_dirty_flag_;
   std::size_t pending_total_ = 0;
