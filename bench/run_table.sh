@@ -31,8 +31,8 @@ for p in off exact; do
     /usr/bin/time -v "$B"/bench_run W3 --n 100000 --physical $p --threads $t > "$out/run_1e5_${p}_t$t.txt" 2> "$out/run_1e5_${p}_t$t.time"
   done
 done
-# the thread speedup rows: three alternating repetitions each (the median is reported)
-for r in 1 2 3; do
+# the thread speedup rows: five alternating repetitions each (the median is reported)
+for r in 1 2 3 4 5; do
   for t in 1 2; do
     /usr/bin/time -v "$B"/bench_run W3 --n 100000 --physical odeint --t-end 0.5 --threads $t > "$out/run_1e5_odeint_t${t}_r$r.txt" 2> "$out/run_1e5_odeint_t${t}_r$r.time"
     /usr/bin/time -v "$B"/bench_run W3 --n 100000 --physical exact --t-end 1 --threads $t > "$out/run_1e5_exact1_t${t}_r$r.txt" 2> "$out/run_1e5_exact1_t${t}_r$r.time"
