@@ -763,17 +763,19 @@ class Driver {
     double lo = t0, hi = std::numeric_limits<double>::infinity();
     if (options_.predict_roots && std::isfinite(predicted)) {
       if (predicted > limit) return std::numeric_limits<double>::infinity();
+      // [predicted - w, predicted + w] (clipped at t0) brackets the root: lo, hi := it.
+      auto bracket = [&](double w) {
+        const double a = std::max(t0, predicted - w), b = predicted + w;
+        if (!(a < b && (a == t0 || !fires(a)) && fires(b))) return false;
+        lo = a, hi = b;
+        return true;
+      };
       // A closed-form prediction is usually right to a few ulps: a bracket of width target
       // around it is the answer without bisecting (two evaluations instead of ~10).
-      {
-        const double a = std::max(t0, predicted - 0.5 * target), b = predicted + 0.5 * target;
-        if (a < b && (a == t0 || !fires(a)) && fires(b)) return b;
-      }
+      if (bracket(0.5 * target)) return hi;
       double w = 2.0 * tol;
-      for (int attempt = 0; attempt < 8 && !std::isfinite(hi); ++attempt, w *= 16.0) {
-        const double a = std::max(t0, predicted - w), b = predicted + w;
-        if ((a == t0 || !fires(a)) && fires(b)) lo = a, hi = b;
-      }
+      for (int attempt = 0; attempt < 8 && !bracket(w); ++attempt)
+        w *= 16.0;
     } else if (options_.predict_roots && std::isinf(predicted)) {
       return std::numeric_limits<double>::infinity();
     }
