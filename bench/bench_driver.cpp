@@ -1,6 +1,7 @@
 // bench/bench_driver.cpp - Google Benchmark cases of issue 5: the etopt Driver on W1..W4 with
 // the physical layer off, on through odeint, and on through the exact linear path; baseline B
-// on W1, W2 and W3 (bench/README.md has the results and the commands).
+// on W1, W2 and W3 (bench/README.md has the results and the commands); and one closed-form
+// propagation of the exact path (propagate/spectral against propagate/pade).
 //
 // Each iteration builds a fresh Driver from a workload generated once (not timed), runs it
 // to t_end sampling every agent at t = 0 and t = t_end (so no plant is left un-advanced),
@@ -21,6 +22,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <etopt/detail/linear_propagator.hpp>
 
 #include "baseline_b.hpp"
 #include "bench_common.hpp"
@@ -110,6 +113,28 @@ std::string name_of(const std::string& impl, const Case& c) {
   return s;
 }
 
+// One closed-form propagation of a W3-like plant (model errors -20 % / +20 %) over an interval
+// that changes every call (64 lengths in 5-50 ms, so no cached exponential is reused):
+// spectral = the propagator's default, pade = Eigen's matrix exponential (allow_spectral off).
+void run_propagate(benchmark::State& state, bool spectral) {
+  auto prop =
+      etopt::detail::LinearPropagator::make(-1.0, 1.0, -0.8, 1.2, 0.01, 2.0, 1.0, -5.0, spectral);
+  if (!prop || prop->spectral() != spectral) {
+    state.SkipWithError("propagator not built as asked");
+    return;
+  }
+  std::vector<double> taus(64);
+  for (std::size_t k = 0; k < taus.size(); ++k)
+    taus[k] = 0.005 + 0.045 * static_cast<double>((k * 37) % 64) / 63.0;
+  Eigen::Vector3d z(0.1, -0.02, 3.0);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const double tau = taus[k++ & 63];
+    z = prop->propagate(z, tau, 1.0, 1.0 + 0.5 * tau, 0.5);
+    benchmark::DoNotOptimize(z);
+  }
+}
+
 void add(const std::string& impl, const Case& c, bool tiny) {
   auto* b = impl == "B" ? benchmark::RegisterBenchmark(name_of(impl, c).c_str(), run_baseline, c)
                         : benchmark::RegisterBenchmark(name_of(impl, c).c_str(), run_driver, c);
@@ -118,6 +143,11 @@ void add(const std::string& impl, const Case& c, bool tiny) {
 }
 
 void register_all(bool tiny) {
+  for (bool spectral : {true, false}) {
+    auto* b = benchmark::RegisterBenchmark(spectral ? "propagate/spectral" : "propagate/pade",
+                                           run_propagate, spectral);
+    if (tiny) b->Iterations(1);
+  }
   const Physical all[] = {Physical::off, Physical::odeint, Physical::exact};
   // W1, W2: full size.
   for (const char* w : {"W1", "W2"})

@@ -4,6 +4,7 @@
 //
 //   bench_run WORKLOAD [--n N] [--physical off|odeint|exact] [--t-end T] [--baseline]
 //             [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] [--kink-budget B]
+//             [--agent-kink-budget B]
 //
 // Prints one line of key=value pairs: setup (generation + Driver construction) and run wall
 // times, broadcasts, broadcasts per second and seconds per broadcast of run(), the smallest
@@ -13,7 +14,8 @@
 // the broadcast sequence and of every agent's final sample (runs with different --threads must
 // print the same checksum). The model is moved into the Driver (no second copy). --threads K
 // sets DriverOptions::threads (the plants' batches run on K - 1 workers while the optimisation
-// layer goes on), --kink-budget B DriverOptions::kink_budget (kinks queued per batch).
+// layer goes on), --kink-budget B DriverOptions::kink_budget (kinks queued per batch),
+// --agent-kink-budget B DriverOptions::agent_kink_budget (kinks queued on one agent).
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -34,7 +36,7 @@ void usage(std::FILE* to, const char* argv0) {
   std::fprintf(to,
                "usage: %s W1|W2|W3|W4 [--n N] [--physical off|odeint|exact] [--t-end T] "
                "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] "
-               "[--kink-budget B]\n",
+               "[--kink-budget B] [--agent-kink-budget B]\n",
                argv0);
 }
 
@@ -83,7 +85,7 @@ int run(int argc, char** argv) {
   double r_min_ratio = 0.1;
   bool baseline = false, uniform = false, sample = true;
   int threads = 1;
-  std::size_t kink_budget = 0;
+  std::size_t kink_budget = 0, agent_kink_budget = 0;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -120,6 +122,8 @@ int run(int argc, char** argv) {
       threads = static_cast<int>(number(a, value(), 1));
     } else if (a == "--kink-budget") {
       kink_budget = static_cast<std::size_t>(number(a, value(), 1));
+    } else if (a == "--agent-kink-budget") {
+      agent_kink_budget = static_cast<std::size_t>(number(a, value(), 1));
     } else if (a == "--no-sample") {
       sample = false;
     } else {
@@ -144,6 +148,7 @@ int run(int argc, char** argv) {
   }();
   w.options.threads = threads;
   if (kink_budget > 0) w.options.kink_budget = kink_budget;
+  if (agent_kink_budget > 0) w.options.agent_kink_budget = agent_kink_budget;
   const double gen_s = seconds_since(t0);
   const Index agents = w.n();
   const double horizon = w.t_end;

@@ -5,6 +5,7 @@
 // plants, thread-count independence, and non-finite states reported with agent and time.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -239,14 +240,14 @@ TEST(DriverPhysical, NonlinearPlantWithQuarticCostsConverges) {
 
 // ---- engineering properties of the physical layer ----------------------------------------------
 
-// With a small kink_budget the plants are advanced in many batches, which threads >= 2 run
-// on workers while the optimisation layer goes on (Driver::start_batch). On the odeint path
-// the plant's trajectory does not depend on where it is stopped, so every sample must be
-// bit-identical for any budget and thread count.
+// With a small kink_budget (or agent_kink_budget) the plants are advanced in many batches,
+// which threads >= 2 run on workers while the optimisation layer goes on
+// (Driver::start_batch). On the odeint path the plant's trajectory does not depend on where it
+// is stopped, so every sample must be bit-identical for any budget and thread count.
 TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
   const auto r = etopt_test::random_instance(11);
   const Index N = r.n + r.m;
-  auto run = [&](int threads, std::size_t budget) {
+  auto run = [&](int threads, std::size_t budget, std::size_t agent_budget = 1 << 16) {
     std::vector<Agent<FunctionPlant>> agents;
     for (Index i = 0; i < r.n; ++i)
       agents.emplace_back(
@@ -257,6 +258,7 @@ TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
     etopt::DriverOptions opt;
     opt.threads = threads;
     opt.kink_budget = budget;
+    opt.agent_kink_budget = agent_budget;
     const auto tp = Trigger<double>::automatic(TriggerRule::decentralized, N,
                                                etopt::admissible_gamma(r.M_lo(), r.M_hi()), 0.1);
     Driver<FunctionPlant> d(r.problem(), r.graph, Trigger<double>(tp, N), agents, opt);
@@ -270,15 +272,26 @@ TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
   };
   const auto ref = run(1, std::size_t{1} << 16);
   ASSERT_EQ(ref.samples.size(), 5u);
-  for (const auto& [threads, budget] : std::vector<std::pair<int, std::size_t>>{
-           {2, std::size_t{1} << 16}, {1, 5}, {2, 5}, {3, 5}, {2, 1}}) {
-    const auto other = run(threads, budget);
+  struct Case {
+    int threads;
+    std::size_t budget, agent_budget;
+  };
+  for (const auto& [threads, budget, agent_budget] : std::vector<Case>{{2, 1 << 16, 1 << 16},
+                                                                       {1, 5, 1 << 16},
+                                                                       {2, 5, 1 << 16},
+                                                                       {3, 5, 1 << 16},
+                                                                       {2, 1, 1 << 16},
+                                                                       {1, 1 << 16, 2},
+                                                                       {2, 1 << 16, 3},
+                                                                       {2, 4, 2}}) {
+    const auto other = run(threads, budget, agent_budget);
     ASSERT_EQ(other.broadcasts.size(), ref.broadcasts.size());
     ASSERT_EQ(other.samples.size(), ref.samples.size());
     for (std::size_t k = 0; k < ref.samples.size(); ++k)
       for (Index i = 0; i < r.n; ++i) {
         const auto &a = ref.samples[k][i], &b = other.samples[k][i];
-        EXPECT_EQ(a.x, b.x) << threads << " threads, budget " << budget;
+        EXPECT_EQ(a.x, b.x) << threads << " threads, budget " << budget << ", agent budget "
+                            << agent_budget;
         EXPECT_EQ(a.e_hat, b.e_hat);
         EXPECT_EQ(a.ebar_hat, b.ebar_hat);
         EXPECT_EQ(a.u, b.u);
@@ -314,6 +327,42 @@ TEST(DriverPhysical, ExactPathBatchesDoNotDependOnTheThreadCount) {
   EXPECT_EQ(one, run(2, 3));
   EXPECT_EQ(one, run(3, 3));
   EXPECT_LT((one - run(1, std::size_t{1} << 16)).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+// On a dense problem every agent kinks at every instant; agent_kink_budget, not kink_budget,
+// then bounds each agent's queue (which would otherwise grow with the time between samples).
+// Watched from on_broadcast, where the queues belong to the optimisation thread.
+TEST(DriverPhysical, AgentKinkBudgetBoundsEveryQueue) {
+  struct Watch : Recorder {
+    const Driver<LinearPlant>* d = nullptr;
+    std::size_t longest = 0;
+    void on_broadcast(const etopt::Broadcast& b) {
+      Recorder::on_broadcast(b);
+      for (Index i = 0; i < d->n(); ++i)
+        longest = std::max(longest, d->agent(i).pending_kinks());
+    }
+  };
+  auto longest_queue = [](std::size_t agent_budget, int threads) {
+    const auto problem = etopt_test::example1_problem(0.04);
+    const auto tp =
+        Trigger<double>::automatic(TriggerRule::decentralized, 8,
+                                   etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
+    etopt::DriverOptions opt;
+    opt.threads = threads;
+    opt.agent_kink_budget = agent_budget;
+    Driver<LinearPlant> d(problem, etopt_test::example1_graph(), Trigger<double>(tp, 8),
+                          example1_agents(1, 0.01), opt);
+    Watch w;
+    w.d = &d;
+    d.run(3.0, 3.0, w);  // one sample, at t_end: only the budgets work the queues off
+    EXPECT_GT(w.broadcasts.size(), 200u);
+    return w.longest;
+  };
+  EXPECT_GT(longest_queue(1 << 16, 1), 40u);  // without the bound, queues grow to the sample
+  for (int threads : {1, 2}) {
+    EXPECT_LE(longest_queue(8, threads), 8u);
+    EXPECT_LE(longest_queue(1, threads), 1u);
+  }
 }
 
 TEST(DriverPhysical, NonFinitePlantStateNamesTheAgentAndTime) {

@@ -73,6 +73,10 @@ struct DriverOptions {
   /// kinks are worked off by threads - 1 workers while the optimisation layer goes on.
   int threads = 1;
   std::size_t kink_budget = 1 << 16;  ///< queued plant kinks before a forced catch-up
+  /// Queued kinks of one agent before a forced catch-up: on dense problems, where every agent
+  /// kinks at every instant, this (not kink_budget) bounds the queues, which then stay in cache
+  /// and are recycled instead of growing between samples.
+  std::size_t agent_kink_budget = 64;
 };
 
 /// One broadcast: agent index a (real: a < n, virtual: a = n + l), its cause and value.
@@ -595,7 +599,9 @@ class Driver {
           phys_dirty_flag_[static_cast<std::size_t>(a)] = 1;
           phys_dirty_.push_back(a);
         }
-        if (++pending_total_ >= options_.kink_budget) start_batch(t);
+        if (++pending_total_ >= options_.kink_budget ||
+            ag.pending_kinks() >= options_.agent_kink_budget)
+          start_batch(t);
       }
     } else {
       auto& v = virt_[static_cast<std::size_t>(a - n())];

@@ -9,15 +9,33 @@
 // Between kinks y(t) = y0 + g (t - t0), whose particular solution is z_p = P y + Q g with
 // P = -A^-1 B, Q = A^-1 P, so
 //     z(t0 + tau) = P y(t0 + tau) + Q g + e^{A tau} (z(t0) - P y0 - Q g).
-// e^{A tau} is Eigen's matrix exponential (unsupported/Eigen/MatrixFunctions: Higham's
-// scaling and squaring with a Pade approximant of degree 3 to 13 chosen by the norm), in
-// balanced coordinates w = [x, e^, eps ebar^] (the 1/eps^2 row would otherwise dominate the
-// norm). Measured against a long double Taylor reference for Example 1's plants: relative
-// error 2e-16 at the usual intervals (||A tau|| ~ 4 - 9), 3e-15 at ||A tau|| = 31.
+// All of it in balanced coordinates w = [x, e^, eps ebar^] (the 1/eps^2 row would otherwise
+// dominate every norm).
+//
+// e^{A tau} is applied through the spectrum, computed once per agent. A is real 3x3: one real
+// eigenvalue l (the one farthest from the other two) and a pair c +- sqrt(s) (c, s real; s < 0
+// for a complex pair; s ~ 0 where the observer's two poles nearly coincide - exactly double
+// at -1/eps for an integrator plant without model error - and the eigenvectors are useless).
+// The quadratic that interpolates e^{tau z} on the spectrum (Hermite at a double root) is
+//     r(z) + kappa q(z),   r(z) = e^{c tau} [C + tau S (z - c)],   q(z) = (z - c)^2 - s,
+//     C = cosh(tau sqrt(s)),  S = sinh(tau sqrt(s)) / (tau sqrt(s))  (cos, sin for s < 0),
+//     kappa = (e^{l tau} - r(l)) / q(l),
+// and e^{A tau} = r(A) + kappa q(A) by Cayley-Hamilton. C and S are entire in s (series at
+// s tau^2 ~ 0), so the split of a double pole costs no digits; per interval it is three
+// scalar exponentials (or an exponential and a sine/cosine) and two 3x3 products applied to a
+// vector, instead of a Pade approximant with scaling and squaring (Eigen's MatrixFunctions,
+// ~4x the time). Where l is not well separated from the pair (a near-triple eigenvalue:
+// ||q(A)|| / |q(l)| > kMaxAmplification) the digits would go, and the propagator uses
+// Eigen's matrix exponential instead (Higham's scaling and squaring, Pade degree 3 to 13).
+// tests/linear_propagator_test.cpp checks both against a long double Taylor reference of the
+// augmented 5x5 system.
 #pragma once
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <optional>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -25,10 +43,16 @@ namespace etopt::detail {
 
 class LinearPropagator {
  public:
+  /// Digits the spectral form may lose to a poorly separated eigenvalue (||q(A)|| / |q(l)|)
+  /// before the propagator falls back to the general matrix exponential.
+  static constexpr double kMaxAmplification = 1e3;
+
   /// Builds the propagator, or returns nullopt when A is (numerically) singular, in which
-  /// case the caller keeps the general stepper.
+  /// case the caller keeps the general stepper. allow_spectral = false: always the general
+  /// matrix exponential (for comparisons).
   static std::optional<LinearPropagator> make(double a, double b, double ta, double tb, double eps,
-                                              double k1, double k2, double alpha) {
+                                              double k1, double k2, double alpha,
+                                              bool allow_spectral = true) {
     LinearPropagator p;
     p.eps_ = eps;
     Eigen::Matrix3d A;
@@ -38,34 +62,137 @@ class LinearPropagator {
     Eigen::Vector3d B(0.0, -k1 / eps, -k2 / (eps * eps));
     // balance: w = D^-1 z, D = diag(1, 1, 1/eps)
     const Eigen::Vector3d d(1.0, 1.0, 1.0 / eps);
-    p.A_ = d.cwiseInverse().asDiagonal() * A * d.asDiagonal();
+    const Eigen::Matrix3d Aw = d.cwiseInverse().asDiagonal() * A * d.asDiagonal();
     const Eigen::Vector3d Bw = d.cwiseInverse().asDiagonal() * B;
-    Eigen::FullPivLU<Eigen::Matrix3d> lu(p.A_);
+    Eigen::FullPivLU<Eigen::Matrix3d> lu(Aw);
     if (!lu.isInvertible() || lu.rcond() < 1e-12) return std::nullopt;
     p.P_ = -lu.solve(Bw);
     p.Q_ = lu.solve(p.P_);
     if (!p.P_.allFinite() || !p.Q_.allFinite()) return std::nullopt;
+    if (!allow_spectral || !p.spectral_form(Aw)) {
+      p.spectral_ = false;
+      p.M_ = Aw;  // the general exponential works on A itself
+    }
     return p;
   }
 
   /// z(t0 + tau) from z(t0) = z0 (unbalanced coordinates) with y(t0) = y0, y(t0 + tau) = y1
   /// and slope g.
   Eigen::Vector3d propagate(const Eigen::Vector3d& z0, double tau, double y0, double y1, double g) {
-    if (tau != last_tau_) {
-      E_ = (A_ * tau).exp();
-      last_tau_ = tau;
-    }
     const Eigen::Vector3d w0(z0[0], z0[1], z0[2] * eps_);
-    const Eigen::Vector3d w = P_ * y1 + Q_ * g + E_ * (w0 - P_ * y0 - Q_ * g);
+    const Eigen::Vector3d v = w0 - P_ * y0 - Q_ * g;
+    const Eigen::Vector3d w = P_ * y1 + Q_ * g + apply_exponential(tau, v);
     return {w[0], w[1], w[2] / eps_};
   }
 
+  /// e^{A tau} v in balanced coordinates.
+  Eigen::Vector3d apply_exponential(double tau, const Eigen::Vector3d& v) {
+    if (tau != last_tau_) {
+      if (spectral_)
+        coefficients(tau);
+      else
+        E_ = (M_ * tau).exp();
+      last_tau_ = tau;
+    }
+    if (!spectral_) return E_ * v;
+    const Eigen::Vector3d mv = M_ * v;
+    return c0_ * v + c1_ * mv + kappa_ * (M_ * mv - s_ * v);
+  }
+
+  /// True when e^{A tau} is applied through the spectrum, false on the general exponential.
+  bool spectral() const noexcept { return spectral_; }
+  /// s of the eigenvalue pair c +- sqrt(s) (negative: a complex pair; spectral form only).
+  double pair_discriminant() const noexcept { return s_; }
+
  private:
   LinearPropagator() = default;
-  Eigen::Matrix3d A_, E_;
+
+  /// Splits the spectrum of A into l and the pair (c, s); false where the form would lose
+  /// digits (or the eigenvalues could not be computed).
+  bool spectral_form(const Eigen::Matrix3d& A) {
+    const Eigen::EigenSolver<Eigen::Matrix3d> es(A, false);
+    if (es.info() != Eigen::Success) return false;
+    const Eigen::Vector3cd ev = es.eigenvalues();
+    int real_count = 0;
+    for (int k = 0; k < 3; ++k)
+      real_count += ev[k].imag() == 0.0;
+    double l = 0.0;
+    if (real_count == 3) {
+      double r[3] = {ev[0].real(), ev[1].real(), ev[2].real()};
+      std::sort(r, r + 3);
+      l = (r[1] - r[0] < r[2] - r[1]) ? r[2] : r[0];  // the pair is the closest two
+    } else {
+      for (int k = 0; k < 3; ++k)
+        if (ev[k].imag() == 0.0) l = ev[k].real();
+      if (real_count != 1) {  // no exactly real one reported: take the smallest imaginary part
+        int best = 0;
+        for (int k = 1; k < 3; ++k)
+          if (std::abs(ev[k].imag()) < std::abs(ev[best].imag())) best = k;
+        l = ev[best].real();
+      }
+    }
+    // characteristic polynomial z^3 - tr z^2 + m2 z - det; polish l by Newton
+    const double tr = A.trace();
+    const double m2 = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0) + A(0, 0) * A(2, 2) -
+                      A(0, 2) * A(2, 0) + A(1, 1) * A(2, 2) - A(1, 2) * A(2, 1);
+    const double det = A.determinant();
+    for (int it = 0; it < 3; ++it) {
+      const double f = ((l - tr) * l + m2) * l - det;
+      const double df = (3.0 * l - 2.0 * tr) * l + m2;
+      if (!(df != 0.0)) break;
+      const double next = l - f / df;
+      if (!std::isfinite(next)) break;
+      l = next;
+    }
+    // (z - l)(z^2 - 2 c z + q0): 2 c = tr - l, q0 = m2 - 2 c l
+    c_ = 0.5 * (tr - l);
+    const double q0 = m2 - 2.0 * c_ * l;
+    s_ = c_ * c_ - q0;
+    l_ = l;
+    ql_ = (l - c_) * (l - c_) - s_;
+    M_ = A - c_ * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d q = M_ * M_ - s_ * Eigen::Matrix3d::Identity();
+    const double amplification = q.lpNorm<Eigen::Infinity>() / std::abs(ql_);
+    return std::isfinite(c_) && std::isfinite(s_) && std::isfinite(ql_) && ql_ != 0.0 &&
+           amplification <= kMaxAmplification;
+  }
+
+  /// c0_, c1_, kappa_ of e^{A tau} = c0 I + c1 M + kappa (M^2 - s I), M = A - c I.
+  void coefficients(double tau) {
+    const double w = s_ * tau * tau;  // (tau sqrt(s))^2
+    const double x = std::sqrt(std::abs(w));
+    if (w > 0.25) {  // well separated real pair: its two exponentials directly
+      const double r = std::sqrt(s_);
+      const double ep = std::exp((c_ + r) * tau), em = std::exp((c_ - r) * tau);
+      c0_ = 0.5 * (ep + em);
+      c1_ = 0.5 * (ep - em) / r;
+    } else {
+      double C, S;  // cosh(x), sinh(x)/x (cos, sin for w < 0)
+      if (x < 1e-4) {
+        C = 1.0 + w * (0.5 + w / 24.0);
+        S = 1.0 + w * (1.0 / 6.0 + w / 120.0);
+      } else if (w > 0) {
+        C = std::cosh(x);
+        S = std::sinh(x) / x;
+      } else {
+        C = std::cos(x);
+        S = std::sin(x) / x;
+      }
+      const double e = std::exp(c_ * tau);
+      c0_ = e * C;
+      c1_ = e * tau * S;
+    }
+    kappa_ = (std::exp(l_ * tau) - c0_ - c1_ * (l_ - c_)) / ql_;
+  }
+
+  Eigen::Matrix3d M_;  ///< A - c I (spectral), A (general exponential)
+  Eigen::Matrix3d E_;  ///< e^{A tau} at last_tau_ (general exponential only)
   Eigen::Vector3d P_, Q_;
+  double c_ = 0.0, s_ = 0.0, l_ = 0.0, ql_ = 1.0;
+  double c0_ = 1.0, c1_ = 0.0, kappa_ = 0.0;
   double eps_ = 1.0;
   double last_tau_ = -1.0;
+  bool spectral_ = true;
 };
 
 }  // namespace etopt::detail
