@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "driver_util.hpp"
@@ -49,18 +50,25 @@ std::vector<Agent<LinearPlant>> example1_agents(std::uint64_t seed, double eps) 
   return agents;
 }
 
+/// Example 1 (cost scale 0.04) on those plants, decentralized rule with the uniform automatic
+/// gamma.
+Driver<LinearPlant> example1_driver(const etopt::DriverOptions& opt, std::uint64_t seed = 1,
+                                    double eps = 0.01) {
+  auto problem = etopt_test::example1_problem(0.04);
+  const auto tp = Trigger<double>::automatic(
+      TriggerRule::decentralized, 8, etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
+  return Driver<LinearPlant>(std::move(problem), etopt_test::example1_graph(),
+                             Trigger<double>(tp, 8), example1_agents(seed, eps), opt);
+}
+
 struct Example1Run {
   Eigen::Vector4d x, y;
   std::vector<std::string> warnings;
 };
 Example1Run run_example1(std::uint64_t seed, double eps, double t_end, bool exact = true) {
-  const auto problem = etopt_test::example1_problem(0.04);
-  const auto tp = Trigger<double>::automatic(
-      TriggerRule::decentralized, 8, etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
   etopt::DriverOptions opt;
   opt.integrator.exact_linear = exact;
-  Driver<LinearPlant> d(problem, etopt_test::example1_graph(), Trigger<double>(tp, 8),
-                        example1_agents(seed, eps), opt);
+  auto d = example1_driver(opt, seed, eps);
   Recorder rec;
   d.run(t_end, 0.0, rec);
   Example1Run out;
@@ -304,15 +312,10 @@ TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
 // depend on the budget in the last bits only - and never on the thread count.
 TEST(DriverPhysical, ExactPathBatchesDoNotDependOnTheThreadCount) {
   auto run = [&](int threads, std::size_t budget) {
-    const auto problem = etopt_test::example1_problem(0.04);
-    const auto tp =
-        Trigger<double>::automatic(TriggerRule::decentralized, 8,
-                                   etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
     etopt::DriverOptions opt;
     opt.threads = threads;
     opt.kink_budget = budget;
-    Driver<LinearPlant> d(problem, etopt_test::example1_graph(), Trigger<double>(tp, 8),
-                          example1_agents(1, 0.01), opt);
+    auto d = example1_driver(opt);
     Recorder rec;
     d.run(3.0, 1.0, rec);
     Eigen::Matrix<double, 4, 3> z;
@@ -343,15 +346,10 @@ TEST(DriverPhysical, AgentKinkBudgetBoundsEveryQueue) {
     }
   };
   auto longest_queue = [](std::size_t agent_budget, int threads) {
-    const auto problem = etopt_test::example1_problem(0.04);
-    const auto tp =
-        Trigger<double>::automatic(TriggerRule::decentralized, 8,
-                                   etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
     etopt::DriverOptions opt;
     opt.threads = threads;
     opt.agent_kink_budget = agent_budget;
-    Driver<LinearPlant> d(problem, etopt_test::example1_graph(), Trigger<double>(tp, 8),
-                          example1_agents(1, 0.01), opt);
+    auto d = example1_driver(opt);
     Watch w;
     w.d = &d;
     d.run(3.0, 3.0, w);  // one sample, at t_end: only the budgets work the queues off
