@@ -10,8 +10,9 @@
 // a kink of the plant's input: set_rate() advances the stepper to the kink (dense output),
 // then re-initialises it, so no step straddles a jump of the right-hand side.
 // Exactly linear plants (Plant::linear() set) with IntegratorSettings::exact_linear are
-// propagated in closed form instead (detail/linear_propagator.hpp): one 3x3 matrix
-// exponential per kink or query, no stepping.
+// propagated in closed form instead (detail/linear_propagator.hpp): e^{A tau} applied through
+// the closed loop's spectrum, precomputed per agent - three scalar exponentials per kink or
+// query, no stepping.
 // Algorithm 1's initialisation: y_i(0) = x_i(0), e^_i(0) = ebar^_i(0) = 0.
 //
 // Used by Driver, or on its own in a controller: set_rate() when a neighbour's broadcast
