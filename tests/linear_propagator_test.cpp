@@ -98,7 +98,7 @@ std::string describe(const Loop& p) {
 LinearPropagator make(const Loop& p) {
   auto prop = LinearPropagator::make(p.a, p.b, p.ta, p.tb, p.eps, p.k1, p.k2, p.alpha);
   EXPECT_TRUE(prop.has_value()) << describe(p);
-  return *prop;
+  return prop.value();  // throws (the test fails) rather than reading an empty optional
 }
 
 // An integrator plant (a = 0) without model error: the closed loop's observer poles are

@@ -122,15 +122,11 @@ class LinearPropagator {
       double r[3] = {ev[0].real(), ev[1].real(), ev[2].real()};
       std::sort(r, r + 3);
       l = (r[1] - r[0] < r[2] - r[1]) ? r[2] : r[0];  // the pair is the closest two
-    } else {
-      for (int k = 0; k < 3; ++k)
-        if (ev[k].imag() == 0.0) l = ev[k].real();
-      if (real_count != 1) {  // no exactly real one reported: take the smallest imaginary part
-        int best = 0;
-        for (int k = 1; k < 3; ++k)
-          if (std::abs(ev[k].imag()) < std::abs(ev[best].imag())) best = k;
-        l = ev[best].real();
-      }
+    } else {  // a complex pair: l is the real one (the smallest imaginary part)
+      int best = 0;
+      for (int k = 1; k < 3; ++k)
+        if (std::abs(ev[k].imag()) < std::abs(ev[best].imag())) best = k;
+      l = ev[best].real();
     }
     // characteristic polynomial z^3 - tr z^2 + m2 z - det; polish l by Newton
     const double tr = A.trace();
