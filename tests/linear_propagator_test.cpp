@@ -147,6 +147,32 @@ TEST(LinearPropagator, PlantsWithModelErrorsMatchTheReference) {
   EXPECT_GT(real_pairs, 20);
 }
 
+// Observer gains with distinct real poles (k1^2 > 4 k2) and plants far from their models: three
+// distinct real eigenvalues, where the pair is the closest two and l the third, or the real
+// root beside a complex pair when the model error is large. Each propagates to the reference.
+TEST(LinearPropagator, DistinctRealPolesAndLargeModelErrorsMatchTheReference) {
+  std::mt19937_64 rng(4);
+  for (const Loop& p : {Loop{-1.0, 1.0, -1.0, 1.0, 0.01, 3.0, 1.0, -5.0},
+                        Loop{-1.0, 1.0, 5.0, 1.0, 0.01, 3.0, 1.0, -5.0},
+                        Loop{0.5, 2.0, -4.0, 0.5, 0.05, 5.0, 2.0, -1.0},
+                        Loop{0.0, 1.0, 0.0, 3.0, 0.001, 2.0, 1.0, -50.0},
+                        Loop{2.0, 1.0, 2.5, 0.9, 0.002, 1.0, 4.0, -0.5}}) {
+    LinearPropagator prop = make(p);
+    EXPECT_LT(worst_error(p, prop, rng), 2e-12)
+        << describe(p) << (prop.spectral() ? " (spectral)" : " (general)");
+  }
+}
+
+// det A = tb k2 alpha / (b eps^2) (expanding along A's last column): a tracking pole alpha = 0
+// or a plant without gain (tb = 0) makes the closed loop singular, where A^-1 and the
+// particular solution do not exist; make() says so (the caller keeps the odeint path).
+TEST(LinearPropagator, SingularClosedLoopIsRefused) {
+  EXPECT_FALSE(LinearPropagator::make(-1.0, 1.0, -1.0, 1.0, 0.01, 2.0, 1.0, 0.0).has_value());
+  EXPECT_FALSE(LinearPropagator::make(-1.0, 1.0, -1.0, 0.0, 0.01, 2.0, 1.0, -5.0).has_value());
+  EXPECT_FALSE(LinearPropagator::make(-1.0, 1.0, -1.0, 1.0, 0.01, 2.0, 1.0, -1e-16).has_value());
+  EXPECT_TRUE(LinearPropagator::make(-1.0, 1.0, -1.0, 1.0, 0.01, 2.0, 1.0, -1e-3).has_value());
+}
+
 // A (near-)triple eigenvalue (the tracking pole alpha at the integrator plant's double
 // observer pole -1/eps): the spectral form would lose its digits, the propagator takes the
 // general exponential and keeps them.

@@ -12,7 +12,9 @@
 // All of it in balanced coordinates w = [x, e^, eps ebar^] (the 1/eps^2 row would otherwise
 // dominate every norm).
 //
-// e^{A tau} is applied through the spectrum, computed once per agent. A is real 3x3: one real
+// e^{A tau} is applied through the spectrum, computed once per agent (the roots of the
+// characteristic cubic in closed form, the separated one polished by Newton; c and s then follow
+// from the trace and the principal minors, not from eigenvectors). A is real 3x3: one real
 // eigenvalue l (the one farthest from the other two) and a pair c +- sqrt(s) (c, s real; s < 0
 // for a complex pair; s ~ 0 where the observer's two poles nearly coincide - exactly double
 // at -1/eps for an integrator plant without model error - and the eigenvectors are useless).
@@ -33,10 +35,8 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <optional>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -65,10 +65,18 @@ class LinearPropagator {
     const Eigen::Vector3d d(1.0, 1.0, 1.0 / eps);
     const Eigen::Matrix3d Aw = d.cwiseInverse().asDiagonal() * A * d.asDiagonal();
     const Eigen::Vector3d Bw = d.cwiseInverse().asDiagonal() * B;
-    Eigen::FullPivLU<Eigen::Matrix3d> lu(Aw);
-    if (!lu.isInvertible() || lu.rcond() < 1e-12) return std::nullopt;
-    p.P_ = -lu.solve(Bw);
-    p.Q_ = lu.solve(p.P_);
+    // A 3x3 is inverted in closed form (cofactors); its reciprocal condition number in the
+    // 1-norm is then exact rather than estimated.
+    Eigen::Matrix3d inv;
+    double det = 0.0;
+    bool invertible = false;
+    Aw.computeInverseAndDetWithCheck(inv, det, invertible, 0.0);
+    if (!invertible || !inv.allFinite()) return std::nullopt;
+    const double rcond = 1.0 / (Aw.cwiseAbs().colwise().sum().maxCoeff() *
+                                inv.cwiseAbs().colwise().sum().maxCoeff());
+    if (!(rcond >= 1e-12)) return std::nullopt;
+    p.P_ = -(inv * Bw);
+    p.Q_ = inv * p.P_;
     if (!p.P_.allFinite() || !p.Q_.allFinite()) return std::nullopt;
     if (!allow_spectral || !p.spectral_form(Aw)) {
       p.spectral_ = false;
@@ -111,28 +119,15 @@ class LinearPropagator {
   /// Splits the spectrum of A into l and the pair (c, s); false where the form would lose
   /// digits (or the eigenvalues could not be computed).
   bool spectral_form(const Eigen::Matrix3d& A) {
-    const Eigen::EigenSolver<Eigen::Matrix3d> es(A, false);
-    if (es.info() != Eigen::Success) return false;
-    const Eigen::Vector3cd ev = es.eigenvalues();
-    int real_count = 0;
-    for (int k = 0; k < 3; ++k)
-      real_count += ev[k].imag() == 0.0;
-    double l = 0.0;
-    if (real_count == 3) {
-      double r[3] = {ev[0].real(), ev[1].real(), ev[2].real()};
-      std::sort(r, r + 3);
-      l = (r[1] - r[0] < r[2] - r[1]) ? r[2] : r[0];  // the pair is the closest two
-    } else {  // a complex pair: l is the real one (the smallest imaginary part)
-      int best = 0;
-      for (int k = 1; k < 3; ++k)
-        if (std::abs(ev[k].imag()) < std::abs(ev[best].imag())) best = k;
-      l = ev[best].real();
-    }
-    // characteristic polynomial z^3 - tr z^2 + m2 z - det; polish l by Newton
+    // characteristic polynomial z^3 - tr z^2 + m2 z - det
     const double tr = A.trace();
     const double m2 = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0) + A(0, 0) * A(2, 2) -
                       A(0, 2) * A(2, 0) + A(1, 1) * A(2, 2) - A(1, 2) * A(2, 1);
     const double det = A.determinant();
+    const std::optional<double> root = separated_root(tr, m2, det);
+    if (!root) return false;
+    double l = *root;
+    // polish l by Newton
     for (int it = 0; it < 3; ++it) {
       const double f = ((l - tr) * l + m2) * l - det;
       const double df = (3.0 * l - 2.0 * tr) * l + m2;
@@ -152,6 +147,33 @@ class LinearPropagator {
     const double amplification = q.lpNorm<Eigen::Infinity>() / std::abs(ql_);
     return std::isfinite(c_) && std::isfinite(s_) && std::isfinite(ql_) && ql_ != 0.0 &&
            amplification <= kMaxAmplification;
+  }
+
+  /// The root of z^3 - tr z^2 + m2 z - det that is not one of the pair: the real root when the
+  /// other two are complex, else the one farthest from the other two (the pair is the closest
+  /// two). Cardano's formula in its cancellation-free form for one real root, the trigonometric
+  /// form for three; accurate to the scale of the roots, which is all the Newton polish that
+  /// follows needs (and the amplification test catches a near-triple root). nullopt for
+  /// non-finite coefficients.
+  static std::optional<double> separated_root(double tr, double m2, double det) {
+    // z = t + tr / 3: t^3 + p t + q = 0
+    const double shift = tr / 3.0;
+    const double p = m2 - tr * shift;
+    const double q = -det + shift * m2 - 2.0 * shift * shift * shift;
+    if (!std::isfinite(p) || !std::isfinite(q)) return std::nullopt;
+    const double D = 0.25 * q * q + p * p * p / 27.0;
+    if (D > 0.0) {  // one real root
+      const double u = std::cbrt(-0.5 * q - std::copysign(std::sqrt(D), q));
+      return shift + (u != 0.0 ? u - p / (3.0 * u) : 0.0);
+    }
+    if (!(p < 0.0)) return shift;  // p = q = 0: a triple root
+    const double r = 2.0 * std::sqrt(-p / 3.0);
+    const double cos3 = std::clamp(3.0 * q / (p * r), -1.0, 1.0);
+    const double phi = std::acos(cos3) / 3.0;
+    constexpr double kThird = 2.0943951023931954923;  // 2 pi / 3
+    double t[3] = {r * std::cos(phi), r * std::cos(phi - kThird), r * std::cos(phi + kThird)};
+    std::sort(t, t + 3);
+    return shift + ((t[1] - t[0] < t[2] - t[1]) ? t[2] : t[0]);
   }
 
   /// c0_, c1_, kappa_ of e^{A tau} = c0 I + c1 M + kappa (M^2 - s I), M = A - c I.
