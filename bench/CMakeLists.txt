@@ -3,7 +3,8 @@
 #   bench_run              one whole run of one workload per process (peak RSS, long rows)
 #   bench_check_baseline   baseline B gives the driver's broadcast sequence
 # Always optimised: Release (-O3) or RelWithDebInfo as configured, else -O2 is added (a Debug
-# benchmark measures nothing useful). -g everywhere, so that perf / callgrind name source lines.
+# benchmark measures nothing useful). -g unless ETOPT_BENCH_DEBUG_INFO=OFF, so that perf /
+# callgrind name source lines.
 find_package(benchmark REQUIRED)
 
 set(etopt_bench_opt "")
@@ -13,10 +14,17 @@ if(NOT CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
   set(etopt_bench_opt -O2)
 endif()
 
+# -g doubles the compile time of a benchmark program (check_baseline.cpp: 65 s against 29 s of
+# CPU); .ci/run, which only runs the smoke tests, turns it off.
+option(ETOPT_BENCH_DEBUG_INFO "Compile the benchmarks with -g (perf and callgrind name lines)" ON)
+if(ETOPT_BENCH_DEBUG_INFO)
+  list(APPEND etopt_bench_opt -g)
+endif()
+
 function(etopt_bench_executable name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE etopt::etopt etopt_warnings)
-  target_compile_options(${name} PRIVATE ${etopt_bench_opt} -g)
+  target_compile_options(${name} PRIVATE ${etopt_bench_opt})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
 
