@@ -12,6 +12,7 @@
 #include <string>
 
 #include "etopt/detail/linear_propagator.hpp"
+#include "test_util.hpp"
 
 namespace {
 
@@ -151,15 +152,34 @@ TEST(LinearPropagator, PlantsWithModelErrorsMatchTheReference) {
 // distinct real eigenvalues, where the pair is the closest two and l the third, or the real
 // root beside a complex pair when the model error is large. Each propagates to the reference.
 TEST(LinearPropagator, DistinctRealPolesAndLargeModelErrorsMatchTheReference) {
+  struct Case {
+    Loop p;
+    bool three_real;  ///< three real eigenvalues (else a real one and a complex pair)
+  };
+  // the kind of spectrum from an independent eigen-solver (shifted QR) on A itself
+  auto count_real = [](const Loop& p) {
+    const double ie = 1.0 / p.eps, gain = p.tb / p.b;
+    Eigen::MatrixXd A(3, 3);
+    A << p.ta, gain * (p.alpha - p.a), -gain,  // the header's A (unbalanced)
+        p.k1 * ie, p.alpha - p.k1 * ie, 0.0,   //
+        p.k2 * ie * ie, -p.k2 * ie * ie, 0.0;
+    const Eigen::VectorXcd ev = etopt_test::eigenvalues(A);
+    int real = 0;
+    for (int k = 0; k < 3; ++k)
+      real += std::abs(ev[k].imag()) <= 1e-9 * std::abs(ev[k]);
+    return real;
+  };
   std::mt19937_64 rng(4);
-  for (const Loop& p : {Loop{-1.0, 1.0, -1.0, 1.0, 0.01, 3.0, 1.0, -5.0},
-                        Loop{-1.0, 1.0, 5.0, 1.0, 0.01, 3.0, 1.0, -5.0},
-                        Loop{0.5, 2.0, -4.0, 0.5, 0.05, 5.0, 2.0, -1.0},
-                        Loop{0.0, 1.0, 0.0, 3.0, 0.001, 2.0, 1.0, -50.0},
-                        Loop{2.0, 1.0, 2.5, 0.9, 0.002, 1.0, 4.0, -0.5}}) {
-    LinearPropagator prop = make(p);
-    EXPECT_LT(worst_error(p, prop, rng), 2e-12)
-        << describe(p) << (prop.spectral() ? " (spectral)" : " (general)");
+  for (const Case& c : {Case{{-1.0, 1.0, -1.0, 1.0, 0.01, 3.0, 1.0, -5.0}, true},
+                        Case{{-1.0, 1.0, 5.0, 1.0, 0.01, 3.0, 1.0, -5.0}, true},
+                        Case{{0.5, 2.0, -4.0, 0.5, 0.05, 5.0, 2.0, -1.0}, true},
+                        Case{{0.0, 1.0, 0.0, 3.0, 0.001, 2.0, 1.0, -50.0}, false},
+                        Case{{2.0, 1.0, 2.5, 0.9, 0.002, 1.0, 4.0, -0.5}, false}}) {
+    ASSERT_EQ(count_real(c.p), c.three_real ? 3 : 1) << describe(c.p);
+    LinearPropagator prop = make(c.p);
+    EXPECT_TRUE(prop.spectral()) << describe(c.p);
+    EXPECT_EQ(prop.pair_discriminant() > 0.0, c.three_real) << describe(c.p);
+    EXPECT_LT(worst_error(c.p, prop, rng), 2e-12) << describe(c.p);
   }
 }
 

@@ -40,6 +40,10 @@ double slowest_rate(const std::vector<double>& curvature, const Eigen::MatrixXd&
   return es.eigenvalues().real().cwiseAbs().minCoeff();
 }
 
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& M) {
+  return Eigen::EigenSolver<Eigen::MatrixXd>(M, false).eigenvalues();
+}
+
 RandomInstance random_instance(std::uint64_t seed, const RandomOptions& o) {
   for (std::uint64_t attempt = 0;; ++attempt) {
     std::mt19937_64 rng(seed * 1000003ULL + attempt);

@@ -65,6 +65,9 @@ Eigen::VectorXd dense_kkt(const std::vector<double>& a, const std::vector<double
 double slowest_rate(const std::vector<double>& curvature, const Eigen::MatrixXd& C,
                     bool augmented = true);
 
+/// Eigenvalues of a dense real matrix (Eigen's EigenSolver: Hessenberg reduction and shifted QR).
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& M);
+
 // ---- seeded random problems ---------------------------------------------------------------
 struct RandomOptions {
   int n_lo = 3, n_hi = 30;
