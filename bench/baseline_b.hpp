@@ -31,12 +31,6 @@
 #pragma once
 
 #include <algorithm>
-#include <boost/numeric/odeint/stepper/controlled_runge_kutta.hpp>
-#include <boost/numeric/odeint/stepper/dense_output_runge_kutta.hpp>
-#include <boost/numeric/odeint/stepper/generation/generation_dense_output_runge_kutta.hpp>
-#include <boost/numeric/odeint/stepper/generation/generation_runge_kutta_dopri5.hpp>
-#include <boost/numeric/odeint/stepper/generation/make_dense_output.hpp>
-#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -44,6 +38,7 @@
 #include <utility>
 #include <vector>
 
+#include <etopt/detail/odeint_dopri5.hpp>
 #include <etopt/etopt.hpp>
 
 namespace etopt_bench {

@@ -20,13 +20,6 @@
 #pragma once
 
 #include <array>
-#include <boost/numeric/odeint/stepper/controlled_runge_kutta.hpp>
-#include <boost/numeric/odeint/stepper/dense_output_runge_kutta.hpp>
-#include <boost/numeric/odeint/stepper/generation/generation_dense_output_runge_kutta.hpp>
-#include <boost/numeric/odeint/stepper/generation/generation_runge_kutta_dopri5.hpp>
-#include <boost/numeric/odeint/stepper/generation/make_dense_output.hpp>
-#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
-#include <boost/numeric/odeint/util/odeint_error.hpp>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -40,6 +33,7 @@
 #include "etopt/detail/boxed.hpp"
 #include "etopt/detail/broadcast_line.hpp"
 #include "etopt/detail/linear_propagator.hpp"
+#include "etopt/detail/odeint_dopri5.hpp"
 #include "etopt/error.hpp"
 #include "etopt/ladrc_observer.hpp"
 

@@ -31,13 +31,6 @@
 #pragma once
 
 #include <algorithm>
-#include <boost/numeric/odeint/stepper/controlled_runge_kutta.hpp>
-#include <boost/numeric/odeint/stepper/dense_output_runge_kutta.hpp>
-#include <boost/numeric/odeint/stepper/generation/generation_dense_output_runge_kutta.hpp>
-#include <boost/numeric/odeint/stepper/generation/generation_runge_kutta_dopri5.hpp>
-#include <boost/numeric/odeint/stepper/generation/make_dense_output.hpp>
-#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
-#include <boost/numeric/odeint/util/odeint_error.hpp>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -50,6 +43,7 @@
 
 #include "etopt/agent.hpp"
 #include "etopt/detail/indexed_heap.hpp"
+#include "etopt/detail/odeint_dopri5.hpp"
 #include "etopt/detail/thread_pool.hpp"
 #include "etopt/error.hpp"
 #include "etopt/graph.hpp"
