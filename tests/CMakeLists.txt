@@ -1,20 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# etopt_add_test(<name> [SOURCES extra.cpp ...] [LIBS ...]): builds tests/<name>_test.cpp into
-# <name>_test with warnings as errors and registers every TEST with ctest.
 # The independent truth of test_util.hpp (dense KKT solve, slowest mode of the flow, random
-# problems), compiled once instead of in every test program that includes it.
+# problems, eigenvalues), compiled once instead of in every test program that includes it.
 add_library(etopt_test_support STATIC test_util.cpp)
 target_link_libraries(etopt_test_support PUBLIC etopt::etopt PRIVATE etopt_warnings)
 target_compile_options(etopt_test_support PRIVATE -Werror)
 target_include_directories(etopt_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# etopt_add_test(<name> [SOURCES extra.cpp ...] [LIBS ...]): builds tests/<name>_test.cpp into
+# <name>_test with warnings as errors and registers every TEST with ctest.
 function(etopt_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name}_test ${name}_test.cpp ${ARG_SOURCES})
-  target_link_libraries(${name}_test PRIVATE etopt::etopt etopt_test_support etopt_warnings GTest::gtest_main
-                        ${ARG_LIBS})
+  target_link_libraries(${name}_test PRIVATE etopt::etopt etopt_test_support etopt_warnings
+                        GTest::gtest_main ${ARG_LIBS})
   target_compile_options(${name}_test PRIVATE -Werror)
   target_include_directories(${name}_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

@@ -42,9 +42,9 @@ Mat5 reference_exp(const Mat5& M) {
   return E;
 }
 
-/// z(t0 + tau) of [dynamic], [e_definition], [controller] for the linear plant (z unbalanced).
-Eigen::Vector3d reference(const Loop& p, const Eigen::Vector3d& z0, double tau, double y0,
-                          double g) {
+/// F of X' = F X, X = [w, y, g]: [dynamic], [e_definition], [controller] for the linear plant in
+/// balanced coordinates w = [x, e^, eps ebar^], driven by y' = g, g' = 0.
+Mat5 augmented_system(const Loop& p) {
   const long double ie = 1.0L / p.eps, gain = static_cast<long double>(p.tb) / p.b;
   Mat5 F = Mat5::Zero();
   // w = [x, e^, eps ebar^]
@@ -58,10 +58,18 @@ Eigen::Vector3d reference(const Loop& p, const Eigen::Vector3d& z0, double tau, 
   F(2, 1) = -p.k2 * ie;
   F(2, 3) = -p.k2 * ie;
   F(3, 4) = 1.0L;
+  return F;
+}
+
+/// z(t0 + tau) of the closed loop from z(t0) = z0 (z unbalanced).
+Eigen::Vector3d reference(const Loop& p, const Eigen::Vector3d& z0, double tau, double y0,
+                          double g) {
+  const Mat5 F = augmented_system(p);
   Vec5 X0;
   X0 << z0[0], z0[1], static_cast<long double>(z0[2]) * p.eps, y0, g;
   const Vec5 X = reference_exp(F * static_cast<long double>(tau)) * X0;
-  return {static_cast<double>(X[0]), static_cast<double>(X[1]), static_cast<double>(X[2] * ie)};
+  return {static_cast<double>(X[0]), static_cast<double>(X[1]),
+          static_cast<double>(X[2] * (1.0L / p.eps))};
 }
 
 /// max |z - z_ref| / scale in balanced coordinates, scale = the largest balanced magnitude of
@@ -156,13 +164,10 @@ TEST(LinearPropagator, DistinctRealPolesAndLargeModelErrorsMatchTheReference) {
     Loop p;
     bool three_real;  ///< three real eigenvalues (else a real one and a complex pair)
   };
-  // the kind of spectrum from an independent eigen-solver (shifted QR) on A itself
+  // the kind of spectrum from an independent eigen-solver (shifted QR) on the closed loop's
+  // matrix (the w block of the augmented system: A in balanced coordinates, same eigenvalues)
   auto count_real = [](const Loop& p) {
-    const double ie = 1.0 / p.eps, gain = p.tb / p.b;
-    Eigen::MatrixXd A(3, 3);
-    A << p.ta, gain * (p.alpha - p.a), -gain,  // the header's A (unbalanced)
-        p.k1 * ie, p.alpha - p.k1 * ie, 0.0,   //
-        p.k2 * ie * ie, -p.k2 * ie * ie, 0.0;
+    const Eigen::MatrixXd A = augmented_system(p).topLeftCorner<3, 3>().cast<double>();
     const Eigen::VectorXcd ev = etopt_test::eigenvalues(A);
     int real = 0;
     for (int k = 0; k < 3; ++k)

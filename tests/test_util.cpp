@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 namespace etopt_test {
@@ -36,8 +37,7 @@ double slowest_rate(const std::vector<double>& curvature, const Eigen::MatrixXd&
   if (augmented) J.topLeftCorner(n, n) -= Cn.transpose() * Cn;
   J.topRightCorner(n, m) = -Cn.transpose();
   J.bottomLeftCorner(m, n) = Cn;
-  Eigen::EigenSolver<Eigen::MatrixXd> es(J, false);
-  return es.eigenvalues().real().cwiseAbs().minCoeff();
+  return eigenvalues(J).real().cwiseAbs().minCoeff();
 }
 
 Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& M) {
