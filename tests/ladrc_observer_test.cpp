@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <complex>
+#include <limits>
+#include <random>
 #include <string>
 
 #include "etopt/plant.hpp"
@@ -106,6 +108,38 @@ TEST(LadrcObserver, ObserverTermAndControlLawAtAHandComputedPoint) {
   o.derivatives(plant, 1.1, 1.0, 0.2, 0.5, u, 0.0, de, db);
   EXPECT_NEAR(de, -3.0, 1e-12);
   EXPECT_NEAR(db, -10.0, 1e-12);
+}
+
+// A model without inverse_gain() (the Plant concept's member is optional): the law divides
+// once per evaluation instead of using a stored 1/b.
+struct PlantWithoutInverse {
+  double a, b;
+  double nominal(double x, double /*t*/) const { return a * x; }
+  double gain() const { return b; }
+};
+
+TEST(LadrcObserver, ControlLawIsTheDivisionByBWithOrWithoutAStoredInverse) {
+  // u = (alpha e^ - ebar^ - p(e^ + y) + p(y)) / b, evaluated as a product with 1/b: the same
+  // bits whether the plant stores 1/b (LinearPlant, FunctionPlant) or not, and within an ulp
+  // or two of the quotient.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> v(-3.0, 3.0);
+  const LadrcObserver<double> o;
+  for (int k = 0; k < 2000; ++k) {
+    const double a = v(rng), b = (k % 2 ? 1.0 : -1.0) * std::exp(v(rng)) / 7.0;
+    const double y = v(rng), ehat = v(rng), ebar = v(rng);
+    const LinearPlant linear(a, b);
+    const etopt::FunctionPlant function([a](double x, double) { return a * x; }, b,
+                                        [](double, double, double) { return 0.0; });
+    const PlantWithoutInverse bare{a, b};
+    const double u = o.control(linear, y, ehat, ebar, 0.0);
+    EXPECT_EQ(u, o.control(bare, y, ehat, ebar, 0.0));
+    EXPECT_EQ(u, o.control(function, y, ehat, ebar, 0.0));
+    const double quotient = (-5.0 * ehat - ebar - (a * (ehat + y) - a * y)) / b;
+    EXPECT_LE(std::abs(u - quotient),
+              4 * std::numeric_limits<double>::epsilon() * std::abs(quotient))
+        << "b = " << b;
+  }
 }
 
 TEST(LadrcObserver, SufficientConditionAtHandComputedPoints) {

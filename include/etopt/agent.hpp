@@ -137,7 +137,6 @@ class Agent {
   // ---- physical layer -------------------------------------------------------------------
   /// Turns on the plant/observer simulation from time t0 (state as constructed).
   void enable_physical(const IntegratorSettings& settings, double t0 = 0.0) {
-    namespace odeint = boost::numeric::odeint;
     settings_ = settings;
     physical_ = true;
     exact_ = false;
@@ -159,12 +158,8 @@ class Agent {
       }
     }
     if (exact_) return;
-    stepper_.emplace(settings.max_dt > 0
-                         ? odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
-                                                     settings.max_dt,
-                                                     odeint::runge_kutta_dopri5<State>())
-                         : odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
-                                                     odeint::runge_kutta_dopri5<State>()));
+    stepper_.emplace(detail::make_dense_dopri5<State>(settings.abs_tol, settings.rel_tol,
+                                                      settings.max_dt > 0 ? settings.max_dt : 0.0));
     dt_guess_ = 0.1 * observer_.eps();
     if (settings.max_dt > 0 && dt_guess_ > settings.max_dt) dt_guess_ = settings.max_dt;
     stepper_->initialize(state_, t0, dt_guess_);
@@ -240,8 +235,7 @@ class Agent {
     const Agent* agent;
     void operator()(const State& s, State& ds, double t) const { agent->rhs(s, ds, t, agent->pg_); }
   };
-  using Stepper = typename boost::numeric::odeint::result_of::make_dense_output<
-      boost::numeric::odeint::runge_kutta_dopri5<State>>::type;
+  using Stepper = detail::DenseDopri5<State>;
 
   /// The plant's input y between its kinks.
   double phys_y(double t) const noexcept { return py_ + pg_ * (t - pt_); }

@@ -4,6 +4,8 @@
 //   de^/dt    = ebar^ + (p(e^ + y) - p(y)) + (k1/eps)(x - y - e^) + b u     [e_definition]
 //   debar^/dt = (k2/eps^2)(x - y - e^)
 //   u = (alpha e^ - ebar^ - p(e^ + y) + p(y)) / b,   alpha < 0             [controller]
+// (evaluated as a product with 1/b - the plant's inverse_gain() where it stores one - since a
+// division at every right-hand side evaluation was ~15 % of the odeint path's time).
 //
 // ERRATUM 2 (ALGORITHM.md): the observation error obeys s^2 + (k1/eps) s + k2/eps^2 = 0,
 // Hurwitz iff k1 > 0 and k2 > 0; the paper's k1 <= 0 is unstable. We require k1 > 0, k2 > 0.
@@ -17,10 +19,29 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "etopt/error.hpp"
 
 namespace etopt {
+
+namespace detail {
+template <class P, class = void>
+struct has_inverse_gain : std::false_type {};
+template <class P>
+struct has_inverse_gain<P, std::void_t<decltype(std::declval<const P&>().inverse_gain())>>
+    : std::true_type {};
+
+/// 1 / b of a plant: its stored inverse_gain() if it has one, else 1.0 / gain().
+template <class Plant>
+double inverse_gain(const Plant& plant) {
+  if constexpr (has_inverse_gain<Plant>::value)
+    return plant.inverse_gain();
+  else
+    return 1.0 / plant.gain();
+}
+}  // namespace detail
 
 /// Result of the paper's sufficient observer condition.
 struct ObserverCondition {
@@ -64,11 +85,11 @@ class LadrcObserver {
   const Params& params() const noexcept { return p_; }
   Scalar eps() const noexcept { return p_.eps; }
 
-  /// u = (alpha e^ - ebar^ - p(e^ + y) + p(y)) / b   [controller]
+  /// u = (alpha e^ - ebar^ - p(e^ + y) + p(y)) / b   [controller], as a product with 1/b
   template <class Plant>
   Scalar control(const Plant& plant, Scalar y, Scalar ehat, Scalar ebar, Scalar t) const {
     const Scalar pbar = plant.nominal(ehat + y, t) - plant.nominal(y, t);
-    return (p_.alpha * ehat - ebar - pbar) / plant.gain();
+    return (p_.alpha * ehat - ebar - pbar) * detail::inverse_gain(plant);
   }
 
   /// Observer derivatives [e_definition] given the measurement x - y and the applied u.

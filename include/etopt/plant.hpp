@@ -8,6 +8,8 @@
 // Plant concept (for a const value p of a model type, doubles x, u, t):
 //   p.nominal(x, t)   p_i(x), the known dynamics used by the observer and the control law
 //   p.gain()          b_i != 0, the known input gain
+//   p.inverse_gain()  optional: 1 / b_i, stored (the control law multiplies by it; without
+//                     it the law computes 1.0 / p.gain() at each evaluation - the same value)
 //   p.rate(x, u, t)   the true dx/dt: p(x) + Dp(x) + (b + Db) u + w(t)
 //   p.lipschitz()     L_p, or NaN if unknown (enables the observer condition check)
 //   p.rho_b()         known bound |Db| <= rho_b, or NaN if unknown
@@ -38,13 +40,14 @@ class LinearPlant {
  public:
   LinearPlant(double a, double b, double da = 0.0, double db = 0.0,
               double rho_b = std::numeric_limits<double>::quiet_NaN())
-      : a_(a), b_(b), da_(da), db_(db), rho_b_(rho_b) {
+      : a_(a), b_(b), da_(da), db_(db), rho_b_(rho_b), inverse_b_(1.0 / b) {
     if (!(std::isfinite(a) && std::isfinite(b) && std::isfinite(da) && std::isfinite(db)))
       throw invalid_model("linear plant has a non-finite coefficient");
     if (b == 0.0) throw invalid_model("plant gain b = 0, expected a nonzero input gain");
   }
   double nominal(double x, double /*t*/) const noexcept { return a_ * x; }
   double gain() const noexcept { return b_; }
+  double inverse_gain() const noexcept { return inverse_b_; }
   double rate(double x, double u, double /*t*/) const noexcept {
     return (a_ + da_) * x + (b_ + db_) * u;
   }
@@ -55,7 +58,7 @@ class LinearPlant {
   }
 
  private:
-  double a_, b_, da_, db_, rho_b_;
+  double a_, b_, da_, db_, rho_b_, inverse_b_;
 };
 
 /// A plant given by callables (what etopt_sim builds from expressions).
@@ -71,6 +74,7 @@ class FunctionPlant {
       : nominal_(std::move(nominal)),
         rate_(std::move(rate)),
         gain_(gain),
+        inverse_gain_(1.0 / gain),
         lipschitz_(lipschitz),
         rho_b_(rho_b),
         linear_(linear) {
@@ -81,6 +85,7 @@ class FunctionPlant {
   }
   double nominal(double x, double t) const { return nominal_(x, t); }
   double gain() const noexcept { return gain_; }
+  double inverse_gain() const noexcept { return inverse_gain_; }
   double rate(double x, double u, double t) const { return rate_(x, u, t); }
   double lipschitz() const noexcept { return lipschitz_; }
   double rho_b() const noexcept { return rho_b_; }
@@ -89,7 +94,7 @@ class FunctionPlant {
  private:
   Nominal nominal_;
   Rate rate_;
-  double gain_, lipschitz_, rho_b_;
+  double gain_, inverse_gain_, lipschitz_, rho_b_;
   std::optional<LinearCoefficients> linear_;
 };
 
