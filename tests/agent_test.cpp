@@ -63,6 +63,12 @@ Eigen::Matrix<double, 5, 5> closed_loop(double a, double b, double da, double db
   return M;
 }
 
+// The memory target of issue 5 (<= 2 KiB per agent at 1e5 agents with odeint plants, the
+// stepper on the heap) had ~50 B to spare with a 384-byte agent: one more member that pushes
+// the agent to seven cache lines costs 64 B per agent. bench/README.md measures the total.
+static_assert(sizeof(Agent<LinearPlant, Obs>) <= 384,
+              "Agent<LinearPlant> grew beyond six cache lines (see bench/README.md, peak RSS)");
+
 TEST(Agent, StartsAsAlgorithmOneSaysAndKeepsTheBroadcastLine) {
   Agent<LinearPlant> a("x11", LinearPlant(-2.0, 2.0), observer(0.01), 0.4);
   EXPECT_EQ(a.name(), "x11");

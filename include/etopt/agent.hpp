@@ -160,9 +160,7 @@ class Agent {
     if (exact_) return;
     stepper_.emplace(detail::make_dense_dopri5<State>(settings.abs_tol, settings.rel_tol,
                                                       settings.max_dt > 0 ? settings.max_dt : 0.0));
-    dt_guess_ = 0.1 * observer_.eps();
-    if (settings.max_dt > 0 && dt_guess_ > settings.max_dt) dt_guess_ = settings.max_dt;
-    stepper_->initialize(state_, t0, dt_guess_);
+    stepper_->initialize(state_, t0, first_dt());
     started_ = true;
   }
   bool physical() const noexcept { return physical_; }
@@ -275,9 +273,15 @@ class Agent {
     state_[3] = phys_y(t);
   }
 
+  /// The first step tried: eps / 10, at most max_dt (computed, not stored: an agent stays
+  /// six cache lines).
+  double first_dt() const noexcept {
+    const double dt = 0.1 * observer_.eps();
+    return settings_.max_dt > 0 && dt > settings_.max_dt ? settings_.max_dt : dt;
+  }
   double next_dt() const {
-    double dt = started_ ? stepper_->current_time_step() : dt_guess_;
-    if (!(dt > 0) || !std::isfinite(dt)) dt = dt_guess_;
+    double dt = started_ ? stepper_->current_time_step() : first_dt();
+    if (!(dt > 0) || !std::isfinite(dt)) dt = first_dt();
     return dt;
   }
   void check_finite(const State& s, double t) const {
@@ -320,7 +324,6 @@ class Agent {
   detail::Boxed<detail::LinearPropagator> propagator_;
   detail::Boxed<Stepper> stepper_;
   IntegratorSettings settings_;
-  double dt_guess_ = 1e-3;
   std::size_t steps_ = 0;
   std::string name_;
   mutable std::size_t rhs_evaluations_ = 0;

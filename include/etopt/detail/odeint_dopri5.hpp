@@ -67,8 +67,8 @@ inline double inverse_fifth_root(double x) noexcept {
 /// dt *= max(0.9 error^(-1/(q - 1)), 0.2) with q the error order; after an accepted step with
 /// error < 0.5, dt *= 0.9 max(error, 5^-p)^(-1/p) with p the stepper order (at most 5 times
 /// larger); dt never exceeds max_dt when max_dt > 0. The same arithmetic, except that for
-/// p = 5 (dopri5) the root is inverse_fifth_root() instead of std::pow (within 1e-10 of it);
-/// the floor 5^-p is computed once per order.
+/// p = 5 (dopri5) the root is inverse_fifth_root() instead of std::pow (within 1e-10 of it)
+/// and the floor 5^-5 a constant.
 class StepAdjuster {
  public:
   using time_type = double;
@@ -81,15 +81,15 @@ class StepAdjuster {
     return max_dt_ != 0.0 ? limit(dt) : dt;
   }
 
-  double increase_step(double dt, double error, int stepper_order) {
+  double increase_step(double dt, double error, int stepper_order) const {
     if (error < 0.5) {
-      if (stepper_order != order_) {
-        order_ = stepper_order;
-        floor_ = std::pow(5.0, -static_cast<double>(stepper_order));
-        exponent_ = -1.0 / stepper_order;
+      if (stepper_order == 5) {
+        error = std::max(1.0 / 3125.0, error);  // 5^-5
+        dt *= 0.9 * inverse_fifth_root(error);
+      } else {
+        error = std::max(std::pow(5.0, -static_cast<double>(stepper_order)), error);
+        dt *= 0.9 * std::pow(error, -1.0 / stepper_order);
       }
-      error = std::max(floor_, error);
-      dt *= 0.9 * (stepper_order == 5 ? inverse_fifth_root(error) : std::pow(error, exponent_));
       if (max_dt_ != 0.0) dt = limit(dt);
     }
     return dt;
@@ -107,10 +107,7 @@ class StepAdjuster {
   /// odeint's min_abs(dt, max_dt): min for a forward step, max for a backward one.
   double limit(double dt) const { return dt > 0 ? std::min(dt, max_dt_) : std::max(dt, max_dt_); }
 
-  double max_dt_;
-  int order_ = 0;
-  double floor_ = 1.0;
-  double exponent_ = -1.0;
+  double max_dt_;  // the only state, as in odeint's adjuster: one per agent's stepper
 };
 
 /// odeint's dense-output dopri5 over State with StepAdjuster in place of the default adjuster.
