@@ -284,26 +284,29 @@ class Agent {
     if (!(dt > 0) || !std::isfinite(dt)) dt = first_dt();
     return dt;
   }
+  /// Called after every step or propagation: the test inline (four finiteness tests and the
+  /// bound, ~6 % of W2's exact path while it was a call), the report out of line.
   void check_finite(const State& s, double t) const {
+    if (!(std::isfinite(s[0]) && std::isfinite(s[1]) && std::isfinite(s[2]) &&
+          std::isfinite(s[3]) && !(std::abs(s[0]) > settings_.state_bound)))
+      report_bad_state(s, t);
+  }
+  [[noreturn]] void report_bad_state(const State& s, double t) const {
+    std::ostringstream os;
+    os.precision(17);
     for (double v : s)
       if (!std::isfinite(v)) {
-        std::ostringstream os;
-        os.precision(17);
         os << name_ << ": non-finite physical state at t = " << t << " (x = " << s[0]
            << ", e_hat = " << s[1] << ", ebar_hat = " << s[2]
            << "); likely cause: eps too small for the step size, or an unstable plant";
         throw numerical_failure(os.str(), name_, t);
       }
-    if (std::abs(s[0]) > settings_.state_bound) {
-      std::ostringstream os;
-      os.precision(17);
-      os << name_ << ": the plant state x = " << s[0] << " at t = " << t
-         << " exceeds the divergence bound " << settings_.state_bound
-         << "; likely cause: the observer cannot keep this plant tracking y (eps too large, or "
-            "the uncertainty too large for the nominal model), or y itself diverges (gamma too "
-            "large for the costs' curvature)";
-      throw numerical_failure(os.str(), name_, t);
-    }
+    os << name_ << ": the plant state x = " << s[0] << " at t = " << t
+       << " exceeds the divergence bound " << settings_.state_bound
+       << "; likely cause: the observer cannot keep this plant tracking y (eps too large, or "
+          "the uncertainty too large for the nominal model), or y itself diverges (gamma too "
+          "large for the costs' curvature)";
+    throw numerical_failure(os.str(), name_, t);
   }
 
   // Hot members first (the optimisation layer touches only these); the steppers live on
