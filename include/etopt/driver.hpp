@@ -615,31 +615,35 @@ class Driver {
     return v;
   }
   /// Divergence and Zeno guards (never a hang, never a silent NaN).
+  /// Called at every broadcast: the tests inline, the reports out of line (the message
+  /// building had kept the whole check a call, ~5 % of W2's exact path).
   void check_broadcast(Index a, double t, double v) {
     const double bound = a < n() ? state_bound_ : mu_bound_;
-    if (!(std::abs(v) <= bound)) {
-      std::ostringstream os;
-      os.precision(17);
-      os << name_of(a) << ": the optimisation layer diverges: " << (a < n() ? "y" : "mu") << " = "
-         << v << " at t = " << t << " exceeds the bound " << bound
-         << "; likely cause: gamma too large "
-         << "for the costs' curvature (gamma (M_hi + 1) must stay well below 2; M_hi = "
-         << problem_.M_hi() << "), or a trigger / kappa above its admissible bound";
-      throw numerical_failure(os.str(), name_of(a), t);
-    }
+    if (!(std::abs(v) <= bound)) report_divergence(a, t, v, bound);
     if (rate_limit_ <= 0) return;
     auto& w = rate_window_[static_cast<std::size_t>(a)];
     if (t - w.start >= 1.0) w = {std::floor(t), 0};
-    if (static_cast<double>(++w.count) > rate_limit_) {
-      std::ostringstream os;
-      os.precision(17);
-      os << name_of(a) << ": " << w.count << " broadcasts within one unit of time before t = " << t
-         << " exceed max_broadcast_rate = " << rate_limit_
-         << "; likely cause: Zeno behaviour of the " << to_string(trigger_.rule())
-         << " rule (an absolute / mixed threshold too small, or r_min too small); raise the "
-            "threshold, or max_broadcast_rate if this is intended";
-      throw numerical_failure(os.str(), name_of(a), t);
-    }
+    if (static_cast<double>(++w.count) > rate_limit_) report_rate(a, t, w.count);
+  }
+  [[noreturn]] void report_divergence(Index a, double t, double v, double bound) const {
+    std::ostringstream os;
+    os.precision(17);
+    os << name_of(a) << ": the optimisation layer diverges: " << (a < n() ? "y" : "mu") << " = "
+       << v << " at t = " << t << " exceeds the bound " << bound
+       << "; likely cause: gamma too large "
+       << "for the costs' curvature (gamma (M_hi + 1) must stay well below 2; M_hi = "
+       << problem_.M_hi() << "), or a trigger / kappa above its admissible bound";
+    throw numerical_failure(os.str(), name_of(a), t);
+  }
+  [[noreturn]] void report_rate(Index a, double t, std::size_t count) const {
+    std::ostringstream os;
+    os.precision(17);
+    os << name_of(a) << ": " << count << " broadcasts within one unit of time before t = " << t
+       << " exceed max_broadcast_rate = " << rate_limit_ << "; likely cause: Zeno behaviour of the "
+       << to_string(trigger_.rule())
+       << " rule (an absolute / mixed threshold too small, or r_min too small); raise the "
+          "threshold, or max_broadcast_rate if this is intended";
+    throw numerical_failure(os.str(), name_of(a), t);
   }
   void derive_limits() {
     const Index nn = n();

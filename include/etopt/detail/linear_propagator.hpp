@@ -56,6 +56,7 @@ class LinearPropagator {
                                               bool allow_spectral = true) {
     LinearPropagator p;
     p.eps_ = eps;
+    p.inv_eps_ = 1.0 / eps;
     Eigen::Matrix3d A;
     A << ta, (tb / b) * (alpha - a), -tb / b,  //
         k1 / eps, alpha - k1 / eps, 0.0,       //
@@ -91,7 +92,7 @@ class LinearPropagator {
     const Eigen::Vector3d w0(z0[0], z0[1], z0[2] * eps_);
     const Eigen::Vector3d v = w0 - P_ * y0 - Q_ * g;
     const Eigen::Vector3d w = P_ * y1 + Q_ * g + apply_exponential(tau, v);
-    return {w[0], w[1], w[2] / eps_};
+    return {w[0], w[1], w[2] * inv_eps_};  // a division here was ~20 % of propagate()
   }
 
   /// e^{A tau} v in balanced coordinates.
@@ -209,7 +210,7 @@ class LinearPropagator {
   Eigen::Vector3d P_, Q_;
   double c_ = 0.0, s_ = 0.0, l_ = 0.0, ql_ = 1.0;
   double c0_ = 1.0, c1_ = 0.0, kappa_ = 0.0;
-  double eps_ = 1.0;
+  double eps_ = 1.0, inv_eps_ = 1.0;
   double last_tau_ = -1.0;
   bool spectral_ = true;
 };
