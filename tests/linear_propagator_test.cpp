@@ -211,21 +211,31 @@ TEST(LinearPropagator, NearTripleEigenvalueFallsBackToTheGeneralExponential) {
   }
 }
 
-// The same interval twice in a row reuses the coefficients; a different one recomputes them.
+// The same interval twice in a row reuses the coefficients, and from the second time on applies
+// e^{A tau} as one formed matrix (uniform gamma repeats every interval); a different interval
+// in between recomputes them. The first propagation of an interval is the fresh propagator's,
+// bit for bit; the repeats agree with it to rounding and with the long double reference (the
+// sweeps above run five starts per interval, so four of them take the repeat path).
 TEST(LinearPropagator, RepeatedAndAlternatingIntervalsGiveTheSameStates) {
   const Loop p{-1.0, 1.0, -0.8, 1.2, 0.01, 2.0, 1.0, -5.0};
   LinearPropagator cached = make(p);
   const Eigen::Vector3d z0(0.3, -0.1, 20.0);
   const Eigen::Vector3d first = cached.propagate(z0, 0.02, 1.0, 1.1, 5.0);
   const Eigen::Vector3d again = cached.propagate(z0, 0.02, 1.0, 1.1, 5.0);
+  const Eigen::Vector3d third = cached.propagate(z0, 0.02, 1.0, 1.1, 5.0);
   cached.propagate(z0, 0.5, 1.0, 3.5, 5.0);
   const Eigen::Vector3d after = cached.propagate(z0, 0.02, 1.0, 1.1, 5.0);
   LinearPropagator fresh = make(p);
   const Eigen::Vector3d ref = fresh.propagate(z0, 0.02, 1.0, 1.1, 5.0);
+  const Eigen::Vector3d truth = reference(p, z0, 0.02, 1.0, 5.0);
+  const Eigen::Vector3d bal(1.0, 1.0, p.eps);
+  const double scale = z0.cwiseProduct(bal).cwiseAbs().maxCoeff();
   for (int k = 0; k < 3; ++k) {
     EXPECT_EQ(first[k], ref[k]);
-    EXPECT_EQ(again[k], ref[k]);
-    EXPECT_EQ(after[k], ref[k]);
+    EXPECT_EQ(after[k], ref[k]);  // a new interval: the two-product form again
+    EXPECT_EQ(third[k], again[k]);
+    EXPECT_NEAR(again[k] * bal[k], ref[k] * bal[k], 1e-14 * scale);
+    EXPECT_NEAR(again[k] * bal[k], truth[k] * bal[k], 2e-12 * scale);
   }
 }
 

@@ -103,8 +103,15 @@ class LinearPropagator {
       else
         E_ = (M_ * tau).exp();
       last_tau_ = tau;
+      repeats_ = 0;
+    } else if (spectral_ && repeats_ == 0) {
+      // The same interval again (uniform gamma: every interval is gamma long): form
+      // e^{A tau} once, then one matrix-vector product per propagation instead of two.
+      E_ = c1_ * M_ + kappa_ * (M_ * M_);
+      E_.diagonal().array() += c0_ - kappa_ * s_;
+      repeats_ = 1;
     }
-    if (!spectral_) return E_ * v;
+    if (!spectral_ || repeats_ != 0) return E_ * v;
     const Eigen::Vector3d mv = M_ * v;
     return c0_ * v + c1_ * mv + kappa_ * (M_ * mv - s_ * v);
   }
@@ -206,13 +213,14 @@ class LinearPropagator {
   }
 
   Eigen::Matrix3d M_;  ///< A - c I (spectral), A (general exponential)
-  Eigen::Matrix3d E_;  ///< e^{A tau} at last_tau_ (general exponential only)
+  Eigen::Matrix3d E_;  ///< e^{A tau} at last_tau_ (general exponential; spectral: on a repeat)
   Eigen::Vector3d P_, Q_;
   double c_ = 0.0, s_ = 0.0, l_ = 0.0, ql_ = 1.0;
   double c0_ = 1.0, c1_ = 0.0, kappa_ = 0.0;
   double eps_ = 1.0, inv_eps_ = 1.0;
   double last_tau_ = -1.0;
   bool spectral_ = true;
+  unsigned char repeats_ = 0;  ///< spectral: 1 once E_ holds e^{A last_tau_}
 };
 
 }  // namespace etopt::detail
