@@ -103,15 +103,15 @@ class LinearPropagator {
       else
         E_ = (M_ * tau).exp();
       last_tau_ = tau;
-      repeats_ = 0;
-    } else if (spectral_ && repeats_ == 0) {
+      formed_ = false;
+    } else if (spectral_ && !formed_) {
       // The same interval again (uniform gamma: every interval is gamma long): form
       // e^{A tau} once, then one matrix-vector product per propagation instead of two.
       E_ = c1_ * M_ + kappa_ * (M_ * M_);
       E_.diagonal().array() += c0_ - kappa_ * s_;
-      repeats_ = 1;
+      formed_ = true;
     }
-    if (!spectral_ || repeats_ != 0) return E_ * v;
+    if (!spectral_ || formed_) return E_ * v;
     const Eigen::Vector3d mv = M_ * v;
     return c0_ * v + c1_ * mv + kappa_ * (M_ * mv - s_ * v);
   }
@@ -220,7 +220,7 @@ class LinearPropagator {
   double eps_ = 1.0, inv_eps_ = 1.0;
   double last_tau_ = -1.0;
   bool spectral_ = true;
-  unsigned char repeats_ = 0;  ///< spectral: 1 once E_ holds e^{A last_tau_}
+  bool formed_ = false;  ///< spectral: E_ holds e^{A last_tau_} (formed on the first repeat)
 };
 
 }  // namespace etopt::detail
