@@ -1,5 +1,6 @@
 // Tests of etopt/detail: the indexed heap against a std::set reference under random
-// update / remove / pop sequences (ties broken by index), the broadcast line against its
+// update / remove / pop sequences (ties broken by index) and under its bulk operations
+// (pop_upto, update_all: one by one or all at once), the broadcast line against its
 // closed form z(t) = base + rate (t - t_base), and the thread pool's start / finish (every item
 // once, the caller free in between, the first failure by item order).
 #include <gtest/gtest.h>
@@ -72,6 +73,95 @@ TEST(IndexedHeap, MatchesAnOrderedSetUnderRandomOperations) {
   }
   EXPECT_TRUE(heap.empty());
   EXPECT_EQ(heap.top_key(), std::numeric_limits<double>::infinity());
+}
+
+// pop_upto and update_all against the same std::set reference, on heaps large enough for both
+// of their paths: few entries at once (one by one) and many (removed or written at once and the
+// heap rebuilt). Keys on a coarse grid, so that a threshold takes many entries and ties abound.
+TEST(IndexedHeap, BulkPopAndUpdateMatchAnOrderedSet) {
+  struct Item {
+    std::size_t id;
+    double key;
+  };
+  std::mt19937_64 rng(7);
+  for (const std::size_t N : {std::size_t{40}, std::size_t{300}, std::size_t{5000}}) {
+    IndexedHeap heap(N);
+    std::set<std::pair<double, std::size_t>> ref;
+    std::vector<double> key(N, 0.0);
+    std::vector<bool> in(N, false);
+    std::uniform_int_distribution<std::size_t> id(0, N - 1);
+    std::uniform_int_distribution<int> coarse(0, 40);
+    std::uniform_int_distribution<int> op(0, 3);
+    std::size_t bulk_pops = 0, bulk_updates = 0, few_pops = 0, few_updates = 0;
+    for (int step = 0; step < 400; ++step) {
+      const int o = op(rng);
+      if (o < 2) {
+        // A batch of distinct ids: a share of N from one to all, some leaving (+inf).
+        const std::size_t count = std::uniform_int_distribution<std::size_t>(1, N)(rng);
+        std::vector<std::size_t> ids(N);
+        for (std::size_t i = 0; i < N; ++i)
+          ids[i] = i;
+        std::shuffle(ids.begin(), ids.end(), rng);
+        std::vector<Item> items;
+        for (std::size_t j = 0; j < count; ++j) {
+          const std::size_t i = ids[j];
+          const double k = coarse(rng) == 0 ? std::numeric_limits<double>::infinity()
+                                            : static_cast<double>(coarse(rng));
+          items.push_back({i, k});
+          if (in[i]) ref.erase({key[i], i});
+          in[i] = std::isfinite(k);
+          key[i] = k;
+          if (in[i]) ref.insert({k, i});
+        }
+        (heap.bulk(items.size()) ? bulk_updates : few_updates) += 1;
+        heap.update_all(items);
+      } else if (o == 2) {
+        const double x = static_cast<double>(coarse(rng));
+        std::vector<std::size_t> expected;
+        while (!ref.empty() && ref.begin()->first <= x) {
+          expected.push_back(ref.begin()->second);
+          in[ref.begin()->second] = false;
+          ref.erase(ref.begin());
+        }
+        std::vector<std::size_t> got = {N + 1};  // pop_upto appends: the element stays first
+        (heap.bulk(expected.size()) ? bulk_pops : few_pops) += 1;  // the path pop_upto takes
+        heap.pop_upto(x, got);
+        ASSERT_EQ(got.front(), N + 1);
+        got.erase(got.begin());
+        std::sort(got.begin(), got.end());
+        std::sort(expected.begin(), expected.end());
+        ASSERT_EQ(got, expected) << "N " << N << " step " << step;
+      } else if (!ref.empty()) {
+        ASSERT_EQ(heap.pop(), ref.begin()->second);
+        in[ref.begin()->second] = false;
+        ref.erase(ref.begin());
+      }
+      ASSERT_EQ(heap.size(), ref.size());
+      ASSERT_EQ(heap.top_key(),
+                ref.empty() ? std::numeric_limits<double>::infinity() : ref.begin()->first);
+      if (!ref.empty()) {
+        ASSERT_EQ(heap.top(), ref.begin()->second);
+      }
+      for (std::size_t i = 0; i < N; i += 1 + N / 50) {
+        ASSERT_EQ(heap.contains(i), static_cast<bool>(in[i]));
+        if (in[i]) {
+          ASSERT_EQ(heap.key(i), key[i]);
+        }
+      }
+    }
+    // Both paths of both operations ran (else this test would not test them).
+    if (N >= 300) {
+      EXPECT_GT(bulk_pops, 0u);
+      EXPECT_GT(few_pops, 0u);
+      EXPECT_GT(bulk_updates, 0u);
+      EXPECT_GT(few_updates, 0u);
+    }
+    while (!ref.empty()) {
+      ASSERT_EQ(heap.pop(), ref.begin()->second);
+      ref.erase(ref.begin());
+    }
+    EXPECT_TRUE(heap.empty());
+  }
 }
 
 TEST(BroadcastLine, IsContinuousAndPiecewiseLinear) {

@@ -822,17 +822,20 @@ class Driver {
     auto fires = [&](double t) { return trigger_.fires(a, error_of(a, t), s); };
     return locate(t0, t0 + tau, fires);
   }
-  void reschedule(Index a, double t0) {
-    if (!active(a)) {
-      heap_.remove(static_cast<std::size_t>(a));
-      return;
-    }
+  struct Rescheduled {
+    Index id;
+    double key;  ///< +inf: out of the queue
+  };
+  /// The next instant of agent a from t0, +inf for none (inactive, or no root before the
+  /// horizon): the key it is queued with, if any.
+  double next_key(Index a, double t0) const {
+    if (!active(a)) return std::numeric_limits<double>::infinity();
     const double t = next_threshold_time(a, t0);
-    if (std::isfinite(t))
-      heap_.update(static_cast<std::size_t>(a), t);
-    else
-      heap_.remove(static_cast<std::size_t>(a));
+    return std::isfinite(t) ? t : std::numeric_limits<double>::infinity();
   }
+  /// The queue's update of every listed agent at once (many at once, e.g. uniform gamma where
+  /// every agent broadcasts at every instant, rebuild the heap instead of sifting each).
+  void queue_keys(const std::vector<Rescheduled>& keys) { heap_.update_all(keys); }
   double next_event_time() const {
     if (trigger_.uses_threshold_family()) return heap_.top_key();
     return global_next_;
@@ -915,16 +918,21 @@ class Driver {
   /// interval sqrt(h / A) < sqrt(kappa) < 1 is never dropped.)
   void reschedule_beyond_horizon() {
     if (!trigger_.uses_threshold_family()) return;
+    rescheduled_.clear();
     for (Index a = 0; a < n() + m(); ++a)
-      if (!heap_.contains(static_cast<std::size_t>(a))) reschedule(a, t_);
+      if (!heap_.contains(static_cast<std::size_t>(a)))
+        rescheduled_.push_back({a, next_key(a, t_)});
+    queue_keys(rescheduled_);
   }
   /// After an all-agent broadcast at t: schedule the next instant(s).
   void schedule_after_global(double t) {
     const Index nn = n(), mm = m();
     if (trigger_.rule() == TriggerRule::continuous) return;
     if (trigger_.uses_threshold_family()) {
+      rescheduled_.clear();
       for (Index a = 0; a < nn + mm; ++a)
-        reschedule(a, t);
+        rescheduled_.push_back({a, next_key(a, t)});
+      queue_keys(rescheduled_);
       return;
     }
     if (trigger_.rule() == TriggerRule::periodic) {
@@ -996,11 +1004,13 @@ class Driver {
     const double tol = options_.event_tol;
     firing_.clear();
     touched_.clear();
-    while (!heap_.empty() && heap_.top_key() <= T + tol) {
-      const Index a = static_cast<Index>(heap_.pop());
-      firing_.push_back(a);
+    // Every agent due by T + tol: one by one while few (sparse problems: one or two per
+    // instant), the rest at once (uniform gamma: all of them), in no particular order.
+    while (firing_.size() < kFewPops && !heap_.empty() && heap_.top_key() <= T + tol)
+      firing_.push_back(static_cast<Index>(heap_.pop()));
+    heap_.pop_upto(T + tol, firing_);
+    for (Index a : firing_)
       cause_[static_cast<std::size_t>(a)] = BroadcastCause::threshold;
-    }
     std::sort(firing_.begin(), firing_.end());
     int round = 0;
     while (!firing_.empty()) {
@@ -1066,8 +1076,19 @@ class Driver {
       std::sort(next_.begin(), next_.end());
       firing_.swap(next_);
     }
-    for (Index a : touched_)
-      reschedule(a, T);
+    // The touched agents' next instants: one by one while few, else into the queue at once.
+    const bool at_once = heap_.bulk(touched_.size());
+    rescheduled_.clear();
+    for (Index a : touched_) {
+      const double t = next_key(a, T);
+      if (at_once)
+        rescheduled_.push_back({a, t});
+      else if (t == std::numeric_limits<double>::infinity())
+        heap_.remove(static_cast<std::size_t>(a));
+      else
+        heap_.update(static_cast<std::size_t>(a), t);
+    }
+    if (at_once) queue_keys(rescheduled_);
   }
 
   template <class Obs>
@@ -1365,6 +1386,7 @@ class Driver {
   double global_next_ = std::numeric_limits<double>::infinity();
   std::size_t period_index_ = 0;
 
+  static constexpr std::size_t kFewPops = 8;  ///< instant(): popped one by one before pop_upto
   std::size_t instant_id_ = 0, stamp_id_ = 0;
   /// Per-agent bookkeeping of an instant, one record per agent (real then virtual) so that a
   /// broadcast touches one cache line of it, not four arrays: the instant it last fired in,
@@ -1376,6 +1398,7 @@ class Driver {
   std::vector<Marks> marks_;
   std::vector<BroadcastCause> cause_;
   std::vector<Index> firing_, next_, dirty_, candidates_, touched_;
+  std::vector<Rescheduled> rescheduled_;
 
   std::vector<double> cz_;
   std::size_t continuous_rhs_ = 0;

@@ -60,10 +60,78 @@ class IndexedHeap {
     else
       sift_down(p, x);
   }
+  /// k changes at once are worth an O(size) rebuild instead of k sifts of ~log4(size) levels.
+  bool bulk(std::size_t k) const noexcept { return k >= kFew && 8 * k >= size_; }
+
   std::size_t pop() {
     const std::size_t id = top();
     remove(id);
     return id;
+  }
+
+  /// Removes every entry with key <= x and appends their ids to `out`, in no particular order.
+  /// They are found by a walk from the root that stops at keys above x (every ancestor of such
+  /// an entry has a key <= x too, so the walk reaches all of them). If they are a large share
+  /// of the heap (uniform gamma: every agent's key is the same instant) they are removed at
+  /// once and the rest re-heapified in O(size), instead of one sift through every level per
+  /// entry; else one by one. (For one or two entries, the sparse case, pop() is cheaper.)
+  template <class Id>
+  void pop_upto(double x, std::vector<Id>& out) {
+    if (size_ == 0 || !(node(0).key <= x)) return;
+    const std::size_t first = out.size();
+    walk_.clear();
+    walk_.push_back(0);
+    while (!walk_.empty()) {
+      const std::size_t p = walk_.back();
+      walk_.pop_back();
+      out.push_back(static_cast<Id>(node(p).id));
+      const std::size_t c0 = kArity * p + 1;
+      for (std::size_t c = c0; c < c0 + kArity && c < size_; ++c)
+        if (node(c).key <= x) walk_.push_back(c);
+    }
+    const std::size_t k = out.size() - first;
+    if (!bulk(k)) {
+      for (std::size_t j = first; j < out.size(); ++j)
+        remove(static_cast<std::size_t>(out[j]));
+      return;
+    }
+    for (std::size_t j = first; j < out.size(); ++j)
+      pos_[static_cast<std::size_t>(out[j])] = npos;
+    std::size_t kept = 0;
+    for (std::size_t p = 0; p < size_; ++p) {
+      const Node y = node(p);
+      if (!(y.key <= x)) place(kept++, y);
+    }
+    size_ = kept;
+    heapify();
+  }
+
+  /// update(id, key) for every (id, key) of `items` (ids distinct), remove(id) where the key is
+  /// +inf. The same heap contents as those calls one by one; many items at once (a large share
+  /// of the heap) are written in place and the heap rebuilt in O(size).
+  template <class Item>
+  void update_all(const std::vector<Item>& items) {
+    if (!bulk(items.size())) {
+      for (const auto& it : items)
+        if (it.key == std::numeric_limits<double>::infinity())
+          remove(static_cast<std::size_t>(it.id));
+        else
+          update(static_cast<std::size_t>(it.id), it.key);
+      return;
+    }
+    for (const auto& it : items)
+      if (it.key == std::numeric_limits<double>::infinity())
+        remove(static_cast<std::size_t>(it.id));
+    for (const auto& it : items) {
+      if (it.key == std::numeric_limits<double>::infinity()) continue;
+      const auto id = static_cast<std::size_t>(it.id);
+      if (pos_[id] == npos) {
+        place(size_++, {it.key, id});
+      } else {
+        node(pos_[id]).key = it.key;
+      }
+    }
+    heapify();
   }
 
  private:
@@ -73,6 +141,7 @@ class IndexedHeap {
   };
   static constexpr std::size_t kArity = 4;
   static constexpr std::size_t kLine = 64;
+  static constexpr std::size_t kFew = 16;  // fewer changes at once: one by one
   static constexpr std::size_t npos = static_cast<std::size_t>(-1);
   static bool less(const Node& a, const Node& b) noexcept {
     return a.key < b.key || (a.key == b.key && a.id < b.id);
@@ -109,9 +178,19 @@ class IndexedHeap {
     place(p, x);
   }
 
+  /// Floyd's construction: sift down every parent, last first.
+  void heapify() noexcept {
+    if (size_ < 2) return;
+    for (std::size_t p = (size_ - 2) / kArity + 1; p-- > 0;) {
+      const Node x = node(p);  // a copy: the sift overwrites node p
+      sift_down(p, x);
+    }
+  }
+
   std::vector<Node> store_;
   std::size_t off_ = 0, size_ = 0;
   std::vector<std::size_t> pos_;
+  std::vector<std::size_t> walk_;  // pop_upto()'s stack
 };
 
 }  // namespace etopt::detail
