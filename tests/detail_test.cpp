@@ -1,8 +1,9 @@
 // Tests of etopt/detail: the indexed heap against a std::set reference under random
 // update / remove / pop sequences (ties broken by index) and under its bulk operations
-// (pop_upto, update_all: one by one or all at once), the broadcast line against its
-// closed form z(t) = base + rate (t - t_base), and the thread pool's start / finish (every item
-// once, the caller free in between, the first failure by item order).
+// (pop_upto, update_all: one by one or all at once), the sweep sort against std::sort +
+// std::unique, the broadcast line against its closed form z(t) = base + rate (t - t_base), and
+// the thread pool's start / finish (every item once, the caller free in between, the first
+// failure by item order).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,12 +18,14 @@
 
 #include "etopt/detail/broadcast_line.hpp"
 #include "etopt/detail/indexed_heap.hpp"
+#include "etopt/detail/sweep_sort.hpp"
 #include "etopt/detail/thread_pool.hpp"
 
 namespace {
 
 using etopt::detail::BroadcastLine;
 using etopt::detail::IndexedHeap;
+using etopt::detail::SweepSort;
 using etopt::detail::ThreadPool;
 
 TEST(IndexedHeap, MatchesAnOrderedSetUnderRandomOperations) {
@@ -161,6 +164,36 @@ TEST(IndexedHeap, BulkPopAndUpdateMatchAnOrderedSet) {
       ref.erase(ref.begin());
     }
     EXPECT_TRUE(heap.empty());
+  }
+}
+
+// SweepSort against std::sort + std::unique on lists of every share of the bound, with and
+// without repeats, in a sequence where long (swept) and short lists alternate: a flag left set
+// by one call would show up in the next one's result.
+TEST(SweepSort, IsSortAndUniqueOnShortAndLongLists) {
+  std::mt19937_64 rng(11);
+  for (const std::size_t bound : {std::size_t{1}, std::size_t{70}, std::size_t{1000}}) {
+    SweepSort sort(bound);
+    ASSERT_EQ(sort.bound(), bound);
+    std::uniform_int_distribution<long> index(0, static_cast<long>(bound) - 1);
+    std::size_t swept = 0, sorted = 0;
+    for (int call = 0; call < 300; ++call) {
+      const std::size_t length =
+          std::uniform_int_distribution<std::size_t>(0, call % 2 == 0 ? 2 * bound : 40)(rng);
+      std::vector<long> ids(length);
+      for (auto& a : ids)
+        a = index(rng);
+      std::vector<long> expected = ids;
+      std::sort(expected.begin(), expected.end());
+      expected.erase(std::unique(expected.begin(), expected.end()), expected.end());
+      (sort.sweeps(ids.size()) ? swept : sorted) += 1;
+      sort(ids);
+      ASSERT_EQ(ids, expected) << "bound " << bound << ", call " << call << ", length " << length;
+    }
+    if (bound >= 70) {
+      EXPECT_GT(swept, 50u);
+      EXPECT_GT(sorted, 50u);
+    }
   }
 }
 

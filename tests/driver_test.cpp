@@ -316,8 +316,10 @@ TEST(DriverClaim2, NoBroadcastBeforeMinRminAfterAnAllAgentBroadcast) {
 
 // ---- uniform gamma is periodic sampling (the IMPORTANT consequence of 4.1) -------------------
 
-TEST(DriverUniformGamma, DecentralizedIsPeriodicSamplingWithPeriodGamma) {
-  const auto r = etopt_test::random_instance(404);
+// Uniform gamma: every agent fires at every instant, so the decentralized driver's instants are
+// the periodic rule's (a different code path: one all-agent round per period), broadcast for
+// broadcast in index order, with the same values.
+void expect_periodic_sampling(const etopt_test::RandomInstance& r) {
   const Index N = r.n + r.m;
   const double bound = etopt::admissible_gamma(r.M_lo(), r.M_hi());
   const auto dec = Trigger<double>::automatic(TriggerRule::decentralized, N, bound, 0.1);
@@ -355,6 +357,20 @@ TEST(DriverUniformGamma, DecentralizedIsPeriodicSamplingWithPeriodGamma) {
     for (Index i = 0; i < r.n; ++i) {
       EXPECT_NEAR(ra.samples[k][i].y, rp.samples[k][i].y, 1e-9);
     }
+}
+
+TEST(DriverUniformGamma, DecentralizedIsPeriodicSamplingWithPeriodGamma) {
+  expect_periodic_sampling(etopt_test::random_instance(404));
+}
+
+// The same with 120+ agents: an instant then takes the event queue's bulk paths (every agent
+// out of the heap and back at once, the firing set sorted by a sweep instead of std::sort).
+TEST(DriverUniformGamma, ALargeNetworkIsPeriodicSamplingToo) {
+  etopt_test::RandomOptions o;
+  o.n_lo = o.n_hi = 120;
+  const auto r = etopt_test::random_instance(405, o);
+  ASSERT_GE(r.n + r.m, 120);
+  expect_periodic_sampling(r);
 }
 
 TEST(DriverHeterogeneousGamma, SyncFiresAndTheCascadeRuns) {

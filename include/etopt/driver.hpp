@@ -44,6 +44,7 @@
 #include "etopt/agent.hpp"
 #include "etopt/detail/indexed_heap.hpp"
 #include "etopt/detail/odeint_dopri5.hpp"
+#include "etopt/detail/sweep_sort.hpp"
 #include "etopt/detail/thread_pool.hpp"
 #include "etopt/error.hpp"
 #include "etopt/graph.hpp"
@@ -234,6 +235,7 @@ class Driver {
     row_active_.assign(static_cast<std::size_t>(m), 1);
     marks_.assign(static_cast<std::size_t>(n + m), Marks{});
     cause_.assign(static_cast<std::size_t>(n + m), BroadcastCause::threshold);
+    sort_unique_ = detail::SweepSort(static_cast<std::size_t>(n + m));
     resid_.assign(static_cast<std::size_t>(m), 0.0);
     resid_updates_.assign(static_cast<std::size_t>(m), 0);
     phys_dirty_flag_.assign(static_cast<std::size_t>(n), 0);
@@ -702,8 +704,7 @@ class Driver {
     finish_batch();
     take_dirty(work_);
     work_.insert(work_.end(), agents.begin(), agents.end());
-    std::sort(work_.begin(), work_.end());
-    work_.erase(std::unique(work_.begin(), work_.end()), work_.end());
+    sort_unique_(work_);
     pool_->parallel_for(work_.size(), [&](std::size_t k) {
       agents_[static_cast<std::size_t>(work_[k])].advance_to(t);
     });
@@ -726,7 +727,7 @@ class Driver {
   void start_batch(double t) {
     finish_batch();
     take_dirty(batch_agents_);
-    std::sort(batch_agents_.begin(), batch_agents_.end());  // memory order: fewer cache misses
+    sort_unique_(batch_agents_);  // memory order: fewer cache misses
     if (batch_kinks_.size() < batch_agents_.size()) batch_kinks_.resize(batch_agents_.size());
     // The previous batch drained its queues (keeping a few kinks' memory each): they become
     // spares that agents adopt at their next kink, so that in steady state neither thread
@@ -1011,7 +1012,7 @@ class Driver {
     heap_.pop_upto(T + tol, firing_);
     for (Index a : firing_)
       cause_[static_cast<std::size_t>(a)] = BroadcastCause::threshold;
-    std::sort(firing_.begin(), firing_.end());
+    sort_unique_(firing_);
     int round = 0;
     while (!firing_.empty()) {
       ++round;
@@ -1073,7 +1074,7 @@ class Driver {
           next_.push_back(c);
         }
       }
-      std::sort(next_.begin(), next_.end());
+      sort_unique_(next_);
       firing_.swap(next_);
     }
     // The touched agents' next instants: one by one while few, else into the queue at once.
@@ -1399,6 +1400,9 @@ class Driver {
   std::vector<BroadcastCause> cause_;
   std::vector<Index> firing_, next_, dirty_, candidates_, touched_;
   std::vector<Rescheduled> rescheduled_;
+  /// Sorts agent lists (firing sets, batches), dropping repeats: by a sweep when a list holds a
+  /// large share of all agents (dense instants), else std::sort.
+  detail::SweepSort sort_unique_;
 
   std::vector<double> cz_;
   std::size_t continuous_rhs_ = 0;

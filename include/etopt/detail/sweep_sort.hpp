@@ -1,0 +1,52 @@
+// etopt/detail/sweep_sort.hpp - sorting a list of indices below a known bound, repeats
+// dropped: std::sort for short lists, a sweep over one flag per index for long ones.
+//
+// Why: on dense problems (one balance row, uniform gamma) every agent fires at every instant,
+// and sorting the firing set of n + m indices with std::sort was a fifth of W4's run at
+// n = 1e4 (its introsort even fell back to heapsort on the heap's walk order). A sweep is
+// O(bound) whatever the order, so it pays once the list holds a large share of the indices.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+namespace etopt::detail {
+
+class SweepSort {
+ public:
+  /// For indices in [0, bound).
+  explicit SweepSort(std::size_t bound = 0) : flag_(bound, 0) {}
+
+  std::size_t bound() const noexcept { return flag_.size(); }
+
+  /// Sorts `ids` ascending and drops repeats (what std::sort + std::unique give). Every index
+  /// must be in [0, bound()).
+  template <class Id>
+  void operator()(std::vector<Id>& ids) {
+    if (ids.size() < kMinSweep || 8 * ids.size() < flag_.size()) {
+      std::sort(ids.begin(), ids.end());
+      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+      return;
+    }
+    for (const Id a : ids)
+      flag_[static_cast<std::size_t>(a)] = 1;
+    ids.clear();  // keeps the capacity: the push_backs below cannot reallocate
+    for (std::size_t a = 0; a < flag_.size(); ++a)
+      if (flag_[a] != 0) {
+        flag_[a] = 0;  // all flags are 0 again between calls
+        ids.push_back(static_cast<Id>(a));
+      }
+  }
+
+  /// True if the next call with a list of this length sweeps (for tests).
+  bool sweeps(std::size_t length) const noexcept {
+    return length >= kMinSweep && 8 * length >= flag_.size();
+  }
+
+ private:
+  static constexpr std::size_t kMinSweep = 64;  // shorter lists: std::sort
+  std::vector<unsigned char> flag_;
+};
+
+}  // namespace etopt::detail
