@@ -837,6 +837,13 @@ class Driver {
   /// The queue's update of every listed agent at once (many at once, e.g. uniform gamma where
   /// every agent broadcasts at every instant, rebuild the heap instead of sifting each).
   void queue_keys(const std::vector<Rescheduled>& keys) { heap_.update_all(keys); }
+  /// queue_keys(rescheduled_) after a rare all-agent rescheduling (start, scenario changes, a
+  /// continued run), then rescheduled_'s memory goes: an instant of a sparse problem never
+  /// needs it (16 B per agent and constraint, which W3 at n = 1e5 would hold for nothing).
+  void queue_all_keys() {
+    queue_keys(rescheduled_);
+    std::vector<Rescheduled>().swap(rescheduled_);
+  }
   double next_event_time() const {
     if (trigger_.uses_threshold_family()) return heap_.top_key();
     return global_next_;
@@ -923,7 +930,7 @@ class Driver {
     for (Index a = 0; a < n() + m(); ++a)
       if (!heap_.contains(static_cast<std::size_t>(a)))
         rescheduled_.push_back({a, next_key(a, t_)});
-    queue_keys(rescheduled_);
+    queue_all_keys();
   }
   /// After an all-agent broadcast at t: schedule the next instant(s).
   void schedule_after_global(double t) {
@@ -933,7 +940,7 @@ class Driver {
       rescheduled_.clear();
       for (Index a = 0; a < nn + mm; ++a)
         rescheduled_.push_back({a, next_key(a, t)});
-      queue_keys(rescheduled_);
+      queue_all_keys();
       return;
     }
     if (trigger_.rule() == TriggerRule::periodic) {
