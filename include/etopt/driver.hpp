@@ -834,14 +834,12 @@ class Driver {
     const double t = next_threshold_time(a, t0);
     return std::isfinite(t) ? t : std::numeric_limits<double>::infinity();
   }
-  /// The queue's update of every listed agent at once (many at once, e.g. uniform gamma where
-  /// every agent broadcasts at every instant, rebuild the heap instead of sifting each).
-  void queue_keys(const std::vector<Rescheduled>& keys) { heap_.update_all(keys); }
-  /// queue_keys(rescheduled_) after a rare all-agent rescheduling (start, scenario changes, a
-  /// continued run), then rescheduled_'s memory goes: an instant of a sparse problem never
-  /// needs it (16 B per agent and constraint, which W3 at n = 1e5 would hold for nothing).
+  /// The queue's update of every agent in rescheduled_ after a rare all-agent rescheduling
+  /// (start, scenario changes, a continued run: many at once, so the heap is rebuilt instead of
+  /// sifting each), then rescheduled_'s memory goes: an instant of a sparse problem never needs
+  /// it (16 B per agent and constraint, which W3 at n = 1e5 would hold for nothing).
   void queue_all_keys() {
-    queue_keys(rescheduled_);
+    heap_.update_all(rescheduled_);
     std::vector<Rescheduled>().swap(rescheduled_);
   }
   double next_event_time() const {
@@ -1091,12 +1089,10 @@ class Driver {
       const double t = next_key(a, T);
       if (at_once)
         rescheduled_.push_back({a, t});
-      else if (t == std::numeric_limits<double>::infinity())
-        heap_.remove(static_cast<std::size_t>(a));
       else
-        heap_.update(static_cast<std::size_t>(a), t);
+        heap_.set(static_cast<std::size_t>(a), t);
     }
-    if (at_once) queue_keys(rescheduled_);
+    if (at_once) heap_.update_all(rescheduled_);
   }
 
   template <class Obs>

@@ -48,6 +48,13 @@ class IndexedHeap {
     else
       sift_down(p, x);
   }
+  /// update(id, key), or remove(id) for key = +inf (no instant to wait for).
+  void set(std::size_t id, double key) {
+    if (key == std::numeric_limits<double>::infinity())
+      remove(id);
+    else
+      update(id, key);
+  }
   void remove(std::size_t id) {
     const std::size_t p = pos_[id];
     if (p == npos) return;
@@ -106,17 +113,14 @@ class IndexedHeap {
     heapify();
   }
 
-  /// update(id, key) for every (id, key) of `items` (ids distinct), remove(id) where the key is
-  /// +inf. The same heap contents as those calls one by one; many items at once (a large share
-  /// of the heap) are written in place and the heap rebuilt in O(size).
+  /// set(id, key) for every (id, key) of `items` (ids distinct). The same heap contents as those
+  /// calls one by one; many items at once (a large share of the heap) are written in place and
+  /// the heap rebuilt in O(size).
   template <class Item>
   void update_all(const std::vector<Item>& items) {
     if (!bulk(items.size())) {
       for (const auto& it : items)
-        if (it.key == std::numeric_limits<double>::infinity())
-          remove(static_cast<std::size_t>(it.id));
-        else
-          update(static_cast<std::size_t>(it.id), it.key);
+        set(static_cast<std::size_t>(it.id), it.key);
       return;
     }
     for (const auto& it : items)

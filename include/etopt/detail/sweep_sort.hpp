@@ -24,7 +24,7 @@ class SweepSort {
   /// must be in [0, bound()).
   template <class Id>
   void operator()(std::vector<Id>& ids) {
-    if (ids.size() < kMinSweep || 8 * ids.size() < flag_.size()) {
+    if (!sweeps(ids.size())) {
       std::sort(ids.begin(), ids.end());
       ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
       return;
@@ -39,7 +39,7 @@ class SweepSort {
       }
   }
 
-  /// True if the next call with a list of this length sweeps (for tests).
+  /// True if a list of this length is sorted by the sweep (else by std::sort).
   bool sweeps(std::size_t length) const noexcept {
     return length >= kMinSweep && 8 * length >= flag_.size();
   }
