@@ -147,6 +147,79 @@ TEST_P(AgentLinear, ClosedLoopMatchesTheMatrixExponentialAcrossKinks) {
 INSTANTIATE_TEST_SUITE_P(Paths, AgentLinear, ::testing::Values(true, false),
                          [](const auto& info) { return info.param ? "exact" : "odeint"; });
 
+TEST(Agent, ManyKinksOnTheOdeintPathStayExactAndRestartWithoutRejections) {
+  // 200 kinks of g every 0.0137 (W2's interval), g = 0.3 sin(0.1 k) (consecutive kinks alike,
+  // as in W2's dispatch), on the odeint path against the matrix exponential of the closed
+  // loop. The stepper restarts at each kink with the step the law proposed after the previous
+  // kink's first step; the interval's last step size, used before, was rejected once per kink
+  // (the kink excites the observer error at the time scale eps). Counted from the right-hand
+  // side evaluations: every try of dopri5 costs 6 (FSAL), every restart 1.
+  const double a = -1.2, b = 1.5, da = 0.2, db = 0.1, eps = 0.005, k1 = 2, k2 = 1, alpha = -5;
+  Agent<LinearPlant> agent("w2", LinearPlant(a, b, da, db), observer(eps, k1, k2, alpha), 0.3);
+  IntegratorSettings settings;
+  settings.rel_tol = settings.abs_tol = 1e-8;  // W2's tolerances
+  settings.exact_linear = false;
+  agent.enable_physical(settings, 0.0);
+  ASSERT_FALSE(agent.exact());
+  Eigen::Matrix<double, 5, 1> z;
+  z << 0.3, 0.0, 0.0, 0.3, 1.0;
+  const int kinks = 200;
+  const double h = 0.0137;
+  double max_err = 0.0;
+  for (int k = 0; k < kinks; ++k) {
+    const double t = k * h, g = 0.3 * std::sin(0.1 * k);
+    agent.set_rate(t, g);
+    const auto s = agent.advance_to(t + h);
+    z = (closed_loop(a, b, da, db, eps, k1, k2, alpha, g) * h).exp() * z;
+    for (int c = 0; c < 4; ++c)
+      max_err = std::max(max_err, std::abs(s[c] - z[c]) / (1 + std::abs(z[c])));
+  }
+  EXPECT_LT(max_err, 1e-6);
+  const double restarts = kinks + 1;  // enable_physical's initialize and one per kink
+  const double tries = (static_cast<double>(agent.rhs_evaluations()) - restarts) / 6.0;
+  const double rejected = tries - static_cast<double>(agent.steps());
+  EXPECT_GE(rejected, -1.0);
+  EXPECT_LT(rejected / kinks, 0.3) << "tries " << tries << ", accepted " << agent.steps();
+}
+
+/// LadrcObserver without its closed_loop(): Agent then calls control() and derivatives().
+struct ObserverWithoutClosedLoop {
+  Obs o;
+  template <class Plant>
+  double control(const Plant& p, double y, double eh, double eb, double t) const {
+    return o.control(p, y, eh, eb, t);
+  }
+  template <class Plant>
+  void derivatives(const Plant& p, double x, double y, double eh, double eb, double u, double t,
+                   double& de, double& db) const {
+    o.derivatives(p, x, y, eh, eb, u, t, de, db);
+  }
+  double eps() const { return o.eps(); }
+};
+
+TEST(Agent, AnObserverWithoutClosedLoopGivesTheSameTrajectory) {
+  // closed_loop() substitutes the law into the observer analytically; control() followed by
+  // derivatives() computes the cancelling terms. The same closed loop: the two agents agree to
+  // the integration tolerance (here 1e-11).
+  const double a = -3.0, b = 3.0, da = 0.9, db = -0.4, eps = 0.02;
+  IntegratorSettings settings = tight();
+  settings.exact_linear = false;
+  Agent<LinearPlant> with("a", LinearPlant(a, b, da, db), observer(eps), 0.5);
+  Agent<LinearPlant, ObserverWithoutClosedLoop> without(
+      "a", LinearPlant(a, b, da, db), ObserverWithoutClosedLoop{observer(eps)}, 0.5);
+  with.enable_physical(settings, 0.0);
+  without.enable_physical(settings, 0.0);
+  for (int k = 0; k < 20; ++k) {
+    const double t = 0.05 * k, g = std::sin(1.0 + k);
+    with.set_rate(t, g);
+    without.set_rate(t, g);
+    const auto s = with.advance_to(t + 0.05);
+    const auto r = without.advance_to(t + 0.05);
+    for (int c = 0; c < 4; ++c)
+      ASSERT_NEAR(s[c], r[c], 1e-9 * (1 + std::abs(r[c]))) << c;
+  }
+}
+
 TEST(Agent, AnsweringTheSameTimeTwiceDoesNotStepAgain) {
   Agent<LinearPlant> agent("x", LinearPlant(-1.0, 1.0), observer(0.05), 0.0);
   agent.enable_physical({}, 0.0);

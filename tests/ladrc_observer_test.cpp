@@ -117,11 +117,16 @@ struct PlantWithoutInverse {
   double nominal(double x, double /*t*/) const { return a * x; }
   double gain() const { return b; }
 };
+/// The same, with the linear model's p(y + e) - p(y) = a e (as LinearPlant has it).
+struct PlantWithIncrement : PlantWithoutInverse {
+  double nominal_increment(double /*y*/, double e, double /*t*/) const { return a * e; }
+};
 
 TEST(LadrcObserver, ControlLawIsTheDivisionByBWithOrWithoutAStoredInverse) {
-  // u = (alpha e^ - ebar^ - p(e^ + y) + p(y)) / b, evaluated as a product with 1/b: the same
+  // u = (alpha e^ - ebar^ - (p(e^ + y) - p(y))) / b, evaluated as a product with 1/b: the same
   // bits whether the plant stores 1/b (LinearPlant, FunctionPlant) or not, and within an ulp
-  // or two of the quotient.
+  // or two of the quotient. The difference p(e^ + y) - p(y) is the plant's nominal_increment()
+  // where it has one (LinearPlant: a e^), else computed as written (FunctionPlant).
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> v(-3.0, 3.0);
   const LadrcObserver<double> o;
@@ -132,13 +137,64 @@ TEST(LadrcObserver, ControlLawIsTheDivisionByBWithOrWithoutAStoredInverse) {
     const etopt::FunctionPlant function([a](double x, double) { return a * x; }, b,
                                         [](double, double, double) { return 0.0; });
     const PlantWithoutInverse bare{a, b};
-    const double u = o.control(linear, y, ehat, ebar, 0.0);
+    const PlantWithIncrement bare_increment{{a, b}};
+    const double u = o.control(function, y, ehat, ebar, 0.0);
     EXPECT_EQ(u, o.control(bare, y, ehat, ebar, 0.0));
-    EXPECT_EQ(u, o.control(function, y, ehat, ebar, 0.0));
     const double quotient = (-5.0 * ehat - ebar - (a * (ehat + y) - a * y)) / b;
     EXPECT_LE(std::abs(u - quotient),
               4 * std::numeric_limits<double>::epsilon() * std::abs(quotient))
         << "b = " << b;
+    const double u_linear = o.control(linear, y, ehat, ebar, 0.0);
+    EXPECT_EQ(u_linear, o.control(bare_increment, y, ehat, ebar, 0.0));
+    const double quotient_linear = (-5.0 * ehat - ebar - a * ehat) / b;
+    EXPECT_LE(std::abs(u_linear - quotient_linear),
+              4 * std::numeric_limits<double>::epsilon() * std::abs(quotient_linear))
+        << "b = " << b;
+  }
+}
+
+TEST(LadrcObserver, NominalIncrementAvoidsTheCancellationOfTwoLargeTerms) {
+  // y = 1e8, e^ = 1e-7: p(e^ + y) - p(y) as written keeps only ~1 digit of a e^ (the two
+  // terms are 1e15 times larger than their difference); LinearPlant's a e^ keeps them all.
+  const LadrcObserver<double> o;
+  const double a = 0.7, b = 2.0, y = 1e8, ehat = 1e-7, ebar = 0.0;
+  const double exact = (-5.0 * ehat - a * ehat) / b;  // -2.85e-7
+  const double u_linear = o.control(LinearPlant(a, b), y, ehat, ebar, 0.0);
+  const double u_written = o.control(PlantWithoutInverse{a, b}, y, ehat, ebar, 0.0);
+  EXPECT_NEAR(u_linear, exact, 1e-15 * std::abs(exact));
+  EXPECT_GT(std::abs(u_written - exact), 1e-3 * std::abs(exact));  // the written form's loss
+}
+
+TEST(LadrcObserver, ClosedLoopIsTheObserverUnderItsOwnControlLaw) {
+  // closed_loop() substitutes the law into [e_definition]: b u = alpha e^ - ebar^ - pbar, so
+  // de^/dt = alpha e^ + (k1/eps)(x - y - e^). It must agree with derivatives(..., u = control())
+  // to rounding, for a nonlinear nominal model too (the cancellation does not depend on p),
+  // and return control()'s u.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> v(-2.0, 2.0);
+  LadrcObserver<double>::Params p;
+  p.eps = 0.02;
+  p.k1 = 3.0;
+  p.k2 = 2.0;
+  p.alpha = -4.0;
+  const LadrcObserver<double> o(p);
+  for (int k = 0; k < 1000; ++k) {
+    const double c = v(rng), b = 0.5 + std::abs(v(rng));
+    const etopt::FunctionPlant plant([c](double x, double) { return c * std::sin(x) + x * x; }, b,
+                                     [](double, double, double) { return 0.0; });
+    const double x = v(rng), y = v(rng), ehat = 0.1 * v(rng), ebar = v(rng), t = 0.3;
+    double de = 0, db = 0, de_ref = 0, db_ref = 0;
+    const double u = o.closed_loop(plant, x, y, ehat, ebar, t, de, db);
+    EXPECT_EQ(u, o.control(plant, y, ehat, ebar, t));
+    o.derivatives(plant, x, y, ehat, ebar, u, t, de_ref, db_ref);
+    const double ulp = std::numeric_limits<double>::epsilon();
+    EXPECT_NEAR(db, db_ref, 2 * ulp * std::abs(db_ref));
+    const double de_formula = p.alpha * ehat + (p.k1 / p.eps) * (x - y - ehat);
+    EXPECT_NEAR(de, de_formula, 4 * ulp * (std::abs(p.alpha * ehat) + std::abs(de_formula) + 1));
+    // derivatives() adds ebar^ + pbar and then subtracts them again through b u: its rounding
+    // is a few ulps of the largest term it handles.
+    const double scale = std::abs(ebar) + std::abs(b * u) + std::abs(de_ref) + 10.0;
+    EXPECT_NEAR(de, de_ref, 16 * ulp * scale);
   }
 }
 

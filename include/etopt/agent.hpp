@@ -55,6 +55,13 @@ template <class P, class = void>
 struct has_linear : std::false_type {};
 template <class P>
 struct has_linear<P, std::void_t<decltype(std::declval<const P&>().linear())>> : std::true_type {};
+template <class P, class O, class = void>
+struct has_closed_loop : std::false_type {};
+template <class P, class O>
+struct has_closed_loop<P, O,
+                       std::void_t<decltype(std::declval<const O&>().closed_loop(
+                           std::declval<const P&>(), 0.0, 0.0, 0.0, 0.0, 0.0,
+                           std::declval<double&>(), std::declval<double&>()))>> : std::true_type {};
 template <class O, class = void>
 struct has_ladrc_params : std::false_type {};
 template <class O>
@@ -71,10 +78,10 @@ class Agent {
 
   Agent(std::string name, Plant plant, Observer observer, double x0)
       : line_(x0),
+        name_(std::move(name)),
         state_{x0, 0.0, 0.0, x0},
         plant_(std::move(plant)),
-        observer_(std::move(observer)),
-        name_(std::move(name)) {
+        observer_(std::move(observer)) {
     if (!std::isfinite(x0))
       throw invalid_model(name_ + ": initial state x0 = " + std::to_string(x0) + " is not finite");
   }
@@ -190,7 +197,7 @@ class Agent {
       pt_ = kink.t;
       pg_ = kink.g;
       state_[3] = py_;
-      if (!exact_) stepper_->initialize(state_, kink.t, next_dt());
+      if (!exact_) restart_stepper(kink.t);
     }
     if (k == kinks.size()) {
       // A queue that grew past a few kinks (a burst) gives its memory back once drained, so
@@ -213,9 +220,14 @@ class Agent {
 
   /// Right-hand side of the local closed loop with dy/dt = g.
   void rhs(const State& s, State& ds, double t, double g) const {
-    const double u = control(s, t);
-    ds[0] = plant_.rate(s[0], u, t);
-    observer_.derivatives(plant_, s[0], s[3], s[1], s[2], u, t, ds[1], ds[2]);
+    if constexpr (detail::has_closed_loop<Plant, Observer>::value) {
+      const double u = observer_.closed_loop(plant_, s[0], s[3], s[1], s[2], t, ds[1], ds[2]);
+      ds[0] = plant_.rate(s[0], u, t);
+    } else {
+      const double u = control(s, t);
+      ds[0] = plant_.rate(s[0], u, t);
+      observer_.derivatives(plant_, s[0], s[3], s[1], s[2], u, t, ds[1], ds[2]);
+    }
     ds[3] = g;
     ++rhs_evaluations_;
   }
@@ -238,6 +250,12 @@ class Agent {
   /// The plant's input y between its kinks.
   double phys_y(double t) const noexcept { return py_ + pg_ * (t - pt_); }
 
+  /// One step of the dense-output stepper, with odeint's step, the right-hand side and the
+  /// control law inlined into it (flatten): left to its heuristics, g++ keeps dopri5's stage
+  /// loop out of line or not depending on the size of the right-hand side, and the step - a
+  /// chain of dependent operations on four states - is ~1.35x slower as a call (W2, bench/).
+  ETOPT_FLATTEN void odeint_step() { stepper_->do_step(System{this}); }
+
   /// Advances state_ to t under the current input slope pg_ (no kink in between).
   void step_to(double t) {
     if (exact_) {
@@ -254,7 +272,11 @@ class Agent {
     }
     try {
       while (stepper_->current_time() < t) {
-        stepper_->do_step(System{this});
+        odeint_step();
+        if (after_kink_) {
+          kink_dt_ = stepper_->current_time_step();
+          after_kink_ = false;
+        }
         ++steps_;
         check_finite(stepper_->current_state(), stepper_->current_time());
       }
@@ -278,6 +300,15 @@ class Agent {
   double first_dt() const noexcept {
     const double dt = 0.1 * observer_.eps();
     return settings_.max_dt > 0 && dt > settings_.max_dt ? settings_.max_dt : dt;
+  }
+  /// Restarts the stepper at a kink at t. The first step tries the size that the step-size law
+  /// proposed after the first step of the previous kink (where its error was measured on the
+  /// same kind of transient: the kink excites the observer error at the time scale eps), not the
+  /// size it had grown to by the end of the interval - which the law would reject and shrink,
+  /// one wasted step per kink (W2: 43 250 rejected steps for 43 070 kinks before).
+  void restart_stepper(double t) {
+    stepper_->initialize(state_, t, kink_dt_ > 0 ? kink_dt_ : next_dt());
+    after_kink_ = true;
   }
   double next_dt() const {
     double dt = started_ ? stepper_->current_time_step() : first_dt();
@@ -316,11 +347,14 @@ class Agent {
   detail::BroadcastLine<double> line_;
   KinkQueue pending_;
   bool physical_ = false;
+  std::string name_;  // read-only after construction: shares the optimisation layer's lines
   alignas(64) double py_ = 0.0;
   double pt_ = 0.0, pg_ = 0.0;  ///< the physical layer's input line (py_ at pt_, slope pg_)
   bool started_ = false;
   bool exact_ = false;
-  double z_t_ = 0.0;  ///< time of state_ on the exact path
+  bool after_kink_ = false;  ///< no step since the last restart at a kink
+  double kink_dt_ = 0.0;     ///< the step size proposed after the first step after a kink
+  double z_t_ = 0.0;         ///< time of state_ on the exact path
   State state_;
   Plant plant_;
   Observer observer_;
@@ -328,7 +362,6 @@ class Agent {
   detail::Boxed<Stepper> stepper_;
   IntegratorSettings settings_;
   std::size_t steps_ = 0;
-  std::string name_;
   mutable std::size_t rhs_evaluations_ = 0;
 };
 

@@ -41,6 +41,23 @@ double inverse_gain(const Plant& plant) {
   else
     return 1.0 / plant.gain();
 }
+
+template <class P, class = void>
+struct has_nominal_increment : std::false_type {};
+template <class P>
+struct has_nominal_increment<
+    P, std::void_t<decltype(std::declval<const P&>().nominal_increment(0.0, 0.0, 0.0))>>
+    : std::true_type {};
+
+/// p(y + e) - p(y) of a plant's nominal model: its nominal_increment(y, e, t) if it has one
+/// (a linear p gives a e, without the cancellation of two large terms), else the difference.
+template <class Plant, class Scalar>
+Scalar nominal_increment(const Plant& plant, Scalar y, Scalar e, Scalar t) {
+  if constexpr (has_nominal_increment<Plant>::value)
+    return plant.nominal_increment(y, e, t);
+  else
+    return plant.nominal(e + y, t) - plant.nominal(y, t);
+}
 }  // namespace detail
 
 /// Result of the paper's sufficient observer condition.
@@ -61,7 +78,8 @@ class LadrcObserver {
   };
 
   LadrcObserver() : LadrcObserver(Params{}) {}
-  explicit LadrcObserver(const Params& p, const std::string& who = "observer") : p_(p) {
+  explicit LadrcObserver(const Params& p, const std::string& who = "observer")
+      : p_(p), k1_eps_(p.k1 / p.eps), k2_eps2_(p.k2 / (p.eps * p.eps)) {
     auto fail = [&](const char* key, Scalar v, const char* expected) {
       std::ostringstream os;
       os.precision(17);
@@ -88,7 +106,7 @@ class LadrcObserver {
   /// u = (alpha e^ - ebar^ - p(e^ + y) + p(y)) / b   [controller], as a product with 1/b
   template <class Plant>
   Scalar control(const Plant& plant, Scalar y, Scalar ehat, Scalar ebar, Scalar t) const {
-    const Scalar pbar = plant.nominal(ehat + y, t) - plant.nominal(y, t);
+    const Scalar pbar = detail::nominal_increment(plant, y, ehat, t);
     return (p_.alpha * ehat - ebar - pbar) * detail::inverse_gain(plant);
   }
 
@@ -97,9 +115,24 @@ class LadrcObserver {
   void derivatives(const Plant& plant, Scalar x, Scalar y, Scalar ehat, Scalar ebar, Scalar u,
                    Scalar t, Scalar& dehat, Scalar& debar) const {
     const Scalar innovation = x - y - ehat;
-    const Scalar pbar = plant.nominal(ehat + y, t) - plant.nominal(y, t);
-    dehat = ebar + pbar + (p_.k1 / p_.eps) * innovation + plant.gain() * u;
-    debar = (p_.k2 / (p_.eps * p_.eps)) * innovation;
+    const Scalar pbar = detail::nominal_increment(plant, y, ehat, t);
+    dehat = ebar + pbar + k1_eps_ * innovation + plant.gain() * u;
+    debar = k2_eps2_ * innovation;
+  }
+
+  /// The closed loop [controller] + [e_definition] at once: returns u = control(...) and sets
+  /// the observer derivatives under that u. With the law substituted, b u = alpha e^ - ebar^ -
+  /// (p(e^ + y) - p(y)) cancels the estimated dynamics in de^/dt, so
+  ///   de^/dt = alpha e^ + (k1/eps)(x - y - e^),   debar^/dt = (k2/eps^2)(x - y - e^)
+  /// - derivatives(..., control(...), ...) in exact arithmetic, without the cancelling terms
+  /// (a shorter chain of dependent operations: the odeint path's steps are latency bound).
+  template <class Plant>
+  Scalar closed_loop(const Plant& plant, Scalar x, Scalar y, Scalar ehat, Scalar ebar, Scalar t,
+                     Scalar& dehat, Scalar& debar) const {
+    const Scalar innovation = x - y - ehat;
+    dehat = p_.alpha * ehat + k1_eps_ * innovation;
+    debar = k2_eps2_ * innovation;
+    return control(plant, y, ehat, ebar, t);
   }
 
   /// The paper's sufficient condition with |k1| (ALGORITHM.md section 5).
@@ -115,6 +148,9 @@ class LadrcObserver {
 
  private:
   Params p_;
+  // k1 / eps and k2 / eps^2, divided once (the right-hand side is evaluated six times per
+  // step, and its divisions were a third of the divider's work in a dopri5 step).
+  Scalar k1_eps_, k2_eps2_;
 };
 
 }  // namespace etopt

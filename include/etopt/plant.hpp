@@ -7,6 +7,8 @@
 //
 // Plant concept (for a const value p of a model type, doubles x, u, t):
 //   p.nominal(x, t)   p_i(x), the known dynamics used by the observer and the control law
+//   p.nominal_increment(y, e, t)  optional: p_i(y + e) - p_i(y) (the observer and the law use
+//                     this difference; without it they compute it as written)
 //   p.gain()          b_i != 0, the known input gain
 //   p.inverse_gain()  optional: 1 / b_i, stored (the control law multiplies by it; without
 //                     it the law computes 1.0 / p.gain() at each evaluation - the same value)
@@ -46,6 +48,8 @@ class LinearPlant {
     if (b == 0.0) throw invalid_model("plant gain b = 0, expected a nonzero input gain");
   }
   double nominal(double x, double /*t*/) const noexcept { return a_ * x; }
+  /// p(y + e) - p(y) = a e.
+  double nominal_increment(double /*y*/, double e, double /*t*/) const noexcept { return a_ * e; }
   double gain() const noexcept { return b_; }
   double inverse_gain() const noexcept { return inverse_b_; }
   double rate(double x, double u, double /*t*/) const noexcept {

@@ -24,6 +24,14 @@
 #include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 #include <boost/numeric/odeint/util/odeint_error.hpp>
 
+/// Inlines every call in the function's body, recursively, where the compiler can (g++ and
+/// clang); nothing elsewhere.
+#if defined(__GNUC__) || defined(__clang__)
+#define ETOPT_FLATTEN __attribute__((flatten))
+#else
+#define ETOPT_FLATTEN
+#endif
+
 namespace etopt::detail {
 
 /// x^(-1/5) for a positive normal double x, within 1e-10 relative of std::pow(x, -0.2):
