@@ -112,7 +112,13 @@ class Agent {
   /// physical layer never feeds back into y, so deferring it is exact).
   void set_rate(double t, double g) {
     line_.set_rate(t, g);
-    if (physical_) pending_.push_back({t, line_.value(t), g});
+    if (physical_) {
+      // Written in place: a braced temporary went through the stack (a failed store forwarding).
+      Kink& k = pending_.emplace_back();
+      k.t = t;
+      k.y = line_.value(t);
+      k.g = g;
+    }
   }
   /// Kinks queued for the physical layer.
   std::size_t pending_kinks() const noexcept { return pending_.size(); }

@@ -824,6 +824,10 @@ class Driver {
     return locate(t0, t0 + tau, fires);
   }
   struct Rescheduled {
+    // Constructed in place by emplace_back: a braced temporary went through the stack as two
+    // 8-byte stores and one 16-byte load, a failed store forwarding at every agent of a
+    // dense instant (~8 % of W2 exact's samples on the instruction after it).
+    Rescheduled(Index i, double k) noexcept : id(i), key(k) {}
     Index id;
     double key;  ///< +inf: out of the queue
   };
@@ -927,7 +931,7 @@ class Driver {
     rescheduled_.clear();
     for (Index a = 0; a < n() + m(); ++a)
       if (!heap_.contains(static_cast<std::size_t>(a)))
-        rescheduled_.push_back({a, next_key(a, t_)});
+        rescheduled_.emplace_back(a, next_key(a, t_));
     queue_all_keys();
   }
   /// After an all-agent broadcast at t: schedule the next instant(s).
@@ -937,7 +941,7 @@ class Driver {
     if (trigger_.uses_threshold_family()) {
       rescheduled_.clear();
       for (Index a = 0; a < nn + mm; ++a)
-        rescheduled_.push_back({a, next_key(a, t)});
+        rescheduled_.emplace_back(a, next_key(a, t));
       queue_all_keys();
       return;
     }
@@ -1088,7 +1092,7 @@ class Driver {
     for (Index a : touched_) {
       const double t = next_key(a, T);
       if (at_once)
-        rescheduled_.push_back({a, t});
+        rescheduled_.emplace_back(a, t);
       else
         heap_.set(static_cast<std::size_t>(a), t);
     }

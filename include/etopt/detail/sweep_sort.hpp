@@ -31,12 +31,14 @@ class SweepSort {
     }
     for (const Id a : ids)
       flag_[static_cast<std::size_t>(a)] = 1;
-    ids.clear();  // keeps the capacity: the push_backs below cannot reallocate
+    // Written back in place (at most ids.size() distinct indices), then cut to length.
+    std::size_t k = 0;
     for (std::size_t a = 0; a < flag_.size(); ++a)
       if (flag_[a] != 0) {
         flag_[a] = 0;  // all flags are 0 again between calls
-        ids.push_back(static_cast<Id>(a));
+        ids[k++] = static_cast<Id>(a);
       }
+    ids.resize(k);
   }
 
   /// True if a list of this length is sorted by the sweep (else by std::sort).
@@ -45,7 +47,9 @@ class SweepSort {
   }
 
  private:
-  static constexpr std::size_t kMinSweep = 64;  // shorter lists: std::sort
+  // Shorter lists: std::sort. A swept list of length k costs at most 8 k flag tests; W2's
+  // 60 agents firing at every instant were sorted by std::sort below 64.
+  static constexpr std::size_t kMinSweep = 32;
   std::vector<unsigned char> flag_;
 };
 
