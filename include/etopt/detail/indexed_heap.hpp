@@ -150,6 +150,11 @@ class IndexedHeap {
   static bool less(const Node& a, const Node& b) noexcept {
     return a.key < b.key || (a.key == b.key && a.id < b.id);
   }
+  /// less() as 0 / 1, without branches (bitwise on the three comparisons).
+  static std::size_t less01(const Node& a, const Node& b) noexcept {
+    return static_cast<std::size_t>(a.key < b.key) |
+           (static_cast<std::size_t>(a.key == b.key) & static_cast<std::size_t>(a.id < b.id));
+  }
   Node& node(std::size_t k) noexcept { return store_[off_ + k]; }
   const Node& node(std::size_t k) const noexcept { return store_[off_ + k]; }
   void place(std::size_t p, const Node& x) noexcept {
@@ -171,10 +176,19 @@ class IndexedHeap {
     for (;;) {
       const std::size_t first = kArity * p + 1;
       if (first >= size_) break;
-      const std::size_t end = first + kArity < size_ ? first + kArity : size_;
-      std::size_t best = first;
-      for (std::size_t c = first + 1; c < end; ++c)
-        if (less(node(c), node(best))) best = c;
+      std::size_t best;
+      if (first + kArity <= size_) {
+        // A full sibling group: the least of four by a tournament of selects. The keys are in
+        // no order a branch predictor could learn, and the loop's mispredicted branches were
+        // the heap's largest cost on W3 (perf, the instruction after each comparison).
+        const std::size_t a = first + less01(node(first + 1), node(first));
+        const std::size_t b = first + 2 + less01(node(first + 3), node(first + 2));
+        best = less01(node(b), node(a)) != 0 ? b : a;
+      } else {
+        best = first;
+        for (std::size_t c = first + 1; c < size_; ++c)
+          if (less(node(c), node(best))) best = c;
+      }
       if (!less(node(best), x)) break;
       place(p, node(best));
       p = best;
