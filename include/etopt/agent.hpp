@@ -34,6 +34,7 @@
 #include "etopt/detail/broadcast_line.hpp"
 #include "etopt/detail/linear_propagator.hpp"
 #include "etopt/detail/odeint_dopri5.hpp"
+#include "etopt/detail/prefetch.hpp"
 #include "etopt/error.hpp"
 #include "etopt/ladrc_observer.hpp"
 
@@ -217,6 +218,17 @@ class Agent {
     }
     step_to(t);
     return state_;
+  }
+
+  /// Cache hints for a loop that advances many agents in turn (Driver's batches): the physical
+  /// part of this agent (its four cache lines), and - once that part is cached, a few agents
+  /// later - the boxed propagator or stepper it points to. No effect on results.
+  void prefetch_physical() const noexcept { detail::prefetch_lines(&py_, 4); }
+  void prefetch_boxed() const noexcept {
+    if (exact_)
+      detail::prefetch_lines(&*propagator_, 5);
+    else if (stepper_)
+      detail::prefetch_lines(&*stepper_, 4);
   }
 
   /// u = (alpha e^ - ebar^ - p(e^ + y) + p(y)) / b for a local state s at time t.

@@ -44,6 +44,7 @@
 #include "etopt/agent.hpp"
 #include "etopt/detail/indexed_heap.hpp"
 #include "etopt/detail/odeint_dopri5.hpp"
+#include "etopt/detail/prefetch.hpp"
 #include "etopt/detail/sweep_sort.hpp"
 #include "etopt/detail/thread_pool.hpp"
 #include "etopt/error.hpp"
@@ -738,8 +739,25 @@ class Driver {
       if (slot.capacity() != 0) spare_kinks_.push_back(std::move(slot));
       agents_[static_cast<std::size_t>(batch_agents_[k])].take_kinks(slot);
     }
+    // The kink buffers' addresses, noted before the batch starts (see the prefetch below).
+    batch_kink_data_.resize(batch_agents_.size());
+    for (std::size_t k = 0; k < batch_agents_.size(); ++k)
+      batch_kink_data_[k] = batch_kinks_[k].data();
     batch_t_ = t;
     pool_->start(batch_agents_.size(), [this](std::size_t k) {
+      // The batch walks agents in memory order, but each one's propagator or stepper is a heap
+      // block of its own: at n = 1e5 a DRAM miss unless asked for ahead (the agent's own lines
+      // 8 items ahead, the blocks it points to 4 ahead, once those lines are in). Only fields
+      // that no thread writes during a batch are read here (exact_, the boxes' pointers), and
+      // the kink buffers' noted addresses: item k + 4's queue may be being drained by another
+      // thread, so its header is not read.
+      const std::size_t count = batch_agents_.size();
+      if (k + 8 < count)
+        agents_[static_cast<std::size_t>(batch_agents_[k + 8])].prefetch_physical();
+      if (k + 4 < count) {
+        agents_[static_cast<std::size_t>(batch_agents_[k + 4])].prefetch_boxed();
+        detail::prefetch_lines(batch_kink_data_[k + 4], 1);
+      }
       auto& kinks = batch_kinks_[k];
       // advance_through leaves the queue empty with at most a few kinks' memory (a spare at
       // the next start_batch()).
@@ -1427,6 +1445,7 @@ class Driver {
   std::vector<Index> traced_, phys_dirty_, work_;
   std::vector<Index> batch_agents_;                         ///< the batch of start_batch()
   std::vector<typename AgentType::KinkQueue> batch_kinks_;  ///< their kinks, by batch position
+  std::vector<const void*> batch_kink_data_;  ///< their kink buffers' addresses (prefetch)
   std::vector<typename AgentType::KinkQueue> spare_kinks_;  ///< drained queues, for adoption
   double batch_t_ = 0.0;
   std::vector<char> phys_dirty_flag_;
