@@ -155,6 +155,8 @@ class Agent {
     physical_ = true;
     exact_ = false;
     pending_.clear();
+    after_kink_ = false;
+    kink_dt_ = 0.0;  // the first kink starts from the stepper's own step size
     py_ = line_.value(t0);
     pt_ = t0;
     pg_ = line_.rate();

@@ -78,8 +78,7 @@ class LadrcObserver {
   };
 
   LadrcObserver() : LadrcObserver(Params{}) {}
-  explicit LadrcObserver(const Params& p, const std::string& who = "observer")
-      : p_(p), k1_eps_(p.k1 / p.eps), k2_eps2_(p.k2 / (p.eps * p.eps)) {
+  explicit LadrcObserver(const Params& p, const std::string& who = "observer") : p_(p) {
     auto fail = [&](const char* key, Scalar v, const char* expected) {
       std::ostringstream os;
       os.precision(17);
@@ -98,6 +97,8 @@ class LadrcObserver {
            "Hurwitz iff k1 > 0 and k2 > 0");
     if (!(std::isfinite(p.alpha) && p.alpha < 0))
       fail("alpha", p.alpha, "must be < 0 (closed-loop pole of the tracking error)");
+    k1_eps_ = p.k1 / p.eps;  // after the checks: eps > 0
+    k2_eps2_ = p.k2 / (p.eps * p.eps);
   }
 
   const Params& params() const noexcept { return p_; }
@@ -150,7 +151,7 @@ class LadrcObserver {
   Params p_;
   // k1 / eps and k2 / eps^2, divided once (the right-hand side is evaluated six times per
   // step, and its divisions were a third of the divider's work in a dopri5 step).
-  Scalar k1_eps_, k2_eps2_;
+  Scalar k1_eps_ = Scalar(0), k2_eps2_ = Scalar(0);
 };
 
 }  // namespace etopt
