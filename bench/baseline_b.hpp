@@ -192,8 +192,7 @@ class BaselineB {
       const Plant& p = plants_[i];
       const Observer& o = observers_[i];
       const double y = tilde_[i] + z[i], x = z[b], eh = z[b + 1], eb = z[b + 2];
-      const double u = o.closed_loop(p, x, y, eh, eb, t, dz[b + 1], dz[b + 2]);
-      dz[b] = p.rate(x, u, t);
+      etopt::detail::closed_loop_rates(p, o, x, y, eh, eb, t, dz[b], dz[b + 1], dz[b + 2]);
     }
   }
 

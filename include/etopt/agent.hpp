@@ -63,6 +63,25 @@ struct has_closed_loop<P, O,
                        std::void_t<decltype(std::declval<const O&>().closed_loop(
                            std::declval<const P&>(), 0.0, 0.0, 0.0, 0.0, 0.0,
                            std::declval<double&>(), std::declval<double&>()))>> : std::true_type {};
+/// The local closed loop's rates at (x, y, e^, ebar^): u by the control law, dx/dt by the
+/// plant's truth, de^/dt and debar^/dt by the observer under that u - through the observer's
+/// closed_loop() where it has one (the law substituted), else control() then derivatives().
+/// Returns u. Agent::rhs and the monolithic baseline (bench/) evaluate the same arithmetic.
+template <class Plant, class Observer>
+double closed_loop_rates(const Plant& plant, const Observer& observer, double x, double y,
+                         double ehat, double ebar, double t, double& dx, double& dehat,
+                         double& debar) {
+  if constexpr (has_closed_loop<Plant, Observer>::value) {
+    const double u = observer.closed_loop(plant, x, y, ehat, ebar, t, dehat, debar);
+    dx = plant.rate(x, u, t);
+    return u;
+  } else {
+    const double u = observer.control(plant, y, ehat, ebar, t);
+    dx = plant.rate(x, u, t);
+    observer.derivatives(plant, x, y, ehat, ebar, u, t, dehat, debar);
+    return u;
+  }
+}
 template <class O, class = void>
 struct has_ladrc_params : std::false_type {};
 template <class O>
@@ -240,14 +259,7 @@ class Agent {
 
   /// Right-hand side of the local closed loop with dy/dt = g.
   void rhs(const State& s, State& ds, double t, double g) const {
-    if constexpr (detail::has_closed_loop<Plant, Observer>::value) {
-      const double u = observer_.closed_loop(plant_, s[0], s[3], s[1], s[2], t, ds[1], ds[2]);
-      ds[0] = plant_.rate(s[0], u, t);
-    } else {
-      const double u = control(s, t);
-      ds[0] = plant_.rate(s[0], u, t);
-      observer_.derivatives(plant_, s[0], s[3], s[1], s[2], u, t, ds[1], ds[2]);
-    }
+    detail::closed_loop_rates(plant_, observer_, s[0], s[3], s[1], s[2], t, ds[0], ds[1], ds[2]);
     ds[3] = g;
     ++rhs_evaluations_;
   }

@@ -734,15 +734,14 @@ class Driver {
     // spares that agents adopt at their next kink, so that in steady state neither thread
     // allocates or frees, and the agents handed over hold no queue memory until they kink again
     // (memory stays bounded by the pending kinks plus one batch).
+    // The kink buffers' addresses are noted here, before the batch starts (see the prefetch).
+    batch_kink_data_.resize(batch_agents_.size());
     for (std::size_t k = 0; k < batch_agents_.size(); ++k) {
       auto& slot = batch_kinks_[k];
       if (slot.capacity() != 0) spare_kinks_.push_back(std::move(slot));
       agents_[static_cast<std::size_t>(batch_agents_[k])].take_kinks(slot);
+      batch_kink_data_[k] = slot.data();
     }
-    // The kink buffers' addresses, noted before the batch starts (see the prefetch below).
-    batch_kink_data_.resize(batch_agents_.size());
-    for (std::size_t k = 0; k < batch_agents_.size(); ++k)
-      batch_kink_data_[k] = batch_kinks_[k].data();
     batch_t_ = t;
     pool_->start(batch_agents_.size(), [this](std::size_t k) {
       // The batch walks agents in memory order, but each one's propagator or stepper is a heap

@@ -149,8 +149,8 @@ class LadrcObserver {
 
  private:
   Params p_;
-  // k1 / eps and k2 / eps^2, divided once (the right-hand side is evaluated six times per
-  // step, and its divisions were a third of the divider's work in a dopri5 step).
+  // k1 / eps and k2 / eps^2, divided once: two divisions per right-hand side otherwise, six
+  // right-hand sides per dopri5 step.
   Scalar k1_eps_ = Scalar(0), k2_eps2_ = Scalar(0);
 };
 
