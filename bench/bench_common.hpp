@@ -62,7 +62,9 @@ struct Checksum {
   void add(const etopt::Broadcast& b) {
     add(b.t);
     bytes(&b.agent, sizeof b.agent);
-    bytes(&b.cause, sizeof b.cause);
+    // As 4 bytes: the checksums in bench/README.md predate the one-byte BroadcastCause.
+    const auto cause = static_cast<std::int32_t>(b.cause);
+    bytes(&cause, sizeof cause);
     add(b.value);
     bytes(&b.round, sizeof b.round);
   }

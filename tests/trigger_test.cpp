@@ -64,6 +64,27 @@ TEST(Trigger, PaperLiteralFormComparesESquaredWithGammaGSquared) {
   EXPECT_NEAR(t.threshold(0, 3.0), 0.6, 1e-15);
 }
 
+TEST(Trigger, LocalConstantsAreEachAgentsBetaAndRMin) {
+  // beta = gamma in the proof form, sqrt(gamma) in the paper-literal one, 0 for the absolute
+  // rule (threshold c alone); the rules taking them by value agree with the indexed ones.
+  const T proof = make(TriggerRule::decentralized, {0.1, 0.3}, {0.05, 0.1});
+  EXPECT_EQ(proof.local(1).beta, 0.3);
+  EXPECT_EQ(proof.local(1).r_min, 0.1);
+  const T literal =
+      make(TriggerRule::decentralized, {0.04}, {0.02}, 0.0, TriggerForm::paper_literal);
+  EXPECT_NEAR(literal.local(0).beta, 0.2, 1e-16);
+  const T absolute = make(TriggerRule::absolute, {0.1}, {0.05}, 0.5);
+  EXPECT_EQ(absolute.local(0).beta, 0.0);
+  EXPECT_DOUBLE_EQ(absolute.threshold(absolute.local(0), 100.0), 0.5);
+  const auto k = proof.local(0);
+  EXPECT_TRUE(proof.fires(k, 0.2, 2.0));
+  EXPECT_FALSE(proof.fires(k, 0.19, 2.0));
+  EXPECT_TRUE(proof.sync_fires(k, 0.05, 1e-9));
+  EXPECT_FALSE(proof.sync_fires(k, 0.0501, 1e-9));
+  EXPECT_DOUBLE_EQ(proof.closed_form_root(k, 0.1, 1.0), 0.0);  // 0.1 >= 0.1 |1|: now
+  EXPECT_DOUBLE_EQ(proof.closed_form_root(k, 0.0, 2.0), 0.1);  // 2 tau = 0.1 x 2
+}
+
 TEST(Trigger, AbsoluteAndMixedThresholds) {
   const T abs = make(TriggerRule::absolute, {0.1}, {0.05}, 0.01);
   EXPECT_DOUBLE_EQ(abs.threshold(0, 100.0), 0.01);  // independent of g

@@ -140,6 +140,10 @@ class Agent {
       k.g = g;
     }
   }
+  /// set_rate() for a caller that knows this agent's physical layer is off (the driver when
+  /// the whole layer is): the line only, without reading physical() on the agent's second
+  /// cache line - one cold line less per rate change at n = 1e5.
+  void set_line_rate(double t, double g) { line_.set_rate(t, g); }
   /// Kinks queued for the physical layer.
   std::size_t pending_kinks() const noexcept { return pending_.size(); }
 

@@ -33,6 +33,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -234,12 +235,13 @@ class Driver {
           std::to_string(kListedObserverWarnings) + " are listed)");
     agent_active_.assign(static_cast<std::size_t>(n), 1);
     row_active_.assign(static_cast<std::size_t>(m), 1);
-    marks_.assign(static_cast<std::size_t>(n + m), Marks{});
-    cause_.assign(static_cast<std::size_t>(n + m), BroadcastCause::threshold);
+    refresh_grad_coef();
+    hot_.assign(static_cast<std::size_t>(n + m), Hot{});
+    for (Index a = 0; a < n + m; ++a)
+      hot_[static_cast<std::size_t>(a)].trigger = trigger_.local(a);
     sort_unique_ = detail::SweepSort(static_cast<std::size_t>(n + m));
     resid_.assign(static_cast<std::size_t>(m), 0.0);
     resid_updates_.assign(static_cast<std::size_t>(m), 0);
-    phys_dirty_flag_.assign(static_cast<std::size_t>(n), 0);
     traced_.resize(static_cast<std::size_t>(n));
     for (Index i = 0; i < n; ++i)
       traced_[static_cast<std::size_t>(i)] = i;
@@ -463,9 +465,14 @@ class Driver {
     return a < n() ? problem_.agent_name(a) : problem_.constraint_name(a - n());
   }
   bool augmented() const noexcept { return options_.lagrangian == Lagrangian::augmented; }
-  bool active(Index a) const {
-    return a < n() ? agent_active_[static_cast<std::size_t>(a)] != 0
-                   : row_active_[static_cast<std::size_t>(a - n())] != 0;
+  bool active(Index a) const { return hot_[static_cast<std::size_t>(a)].active != 0; }
+  /// Copies agent_active_ and row_active_ into the agents' hot records.
+  void sync_active() {
+    const auto nn = static_cast<std::size_t>(n());
+    for (std::size_t i = 0; i < nn; ++i)
+      hot_[i].active = agent_active_[i] ? 1 : 0;
+    for (std::size_t l = 0; l < row_active_.size(); ++l)
+      hot_[nn + l].active = row_active_[l] ? 1 : 0;
   }
   double current_y(Index i) const {
     if (trigger_.rule() == TriggerRule::continuous && started_)
@@ -553,10 +560,25 @@ class Driver {
       r += e.coef * agents_[static_cast<std::size_t>(e.index)].tilde();
     return r;
   }
+  /// problem_.grad(i, z) from grad_coef_: the same arithmetic for a quadratic cost.
+  double grad(Index i, double z) const {
+    const auto& k = grad_coef_[static_cast<std::size_t>(i)];
+    if (!(k.a > 0.0)) return problem_.grad(i, z);  // NaN: a smooth cost
+    return problem_.cost_scale() * (2.0 * k.a * z + k.b);
+  }
+  void refresh_grad_coef() {
+    grad_coef_.resize(static_cast<std::size_t>(n()));
+    for (Index i = 0; i < n(); ++i) {
+      const Cost& c = problem_.cost(i);
+      auto& k = grad_coef_[static_cast<std::size_t>(i)];
+      k.a = c.is_quadratic() ? c.as_quadratic().a() : std::numeric_limits<double>::quiet_NaN();
+      k.b = c.is_quadratic() ? c.as_quadratic().b() : 0.0;
+    }
+  }
   double compute_g(Index i) const {
     if (!agent_active(i)) return 0.0;
     const auto& a = agents_[static_cast<std::size_t>(i)];
-    double g = -problem_.grad(i, a.tilde());
+    double g = -grad(i, a.tilde());
     for (const auto& e : cols_[static_cast<std::size_t>(i)]) {
       const auto l = static_cast<std::size_t>(e.index);
       if (augmented()) g -= e.coef * resid_[l];
@@ -592,14 +614,18 @@ class Driver {
     if (a < n()) {
       auto& ag = agents_[static_cast<std::size_t>(a)];
       if (ag.rate() == r) return;
+      if (!options_.physical) {  // no agent's physical layer is on (initialise())
+        ag.set_line_rate(t, r);
+        return;
+      }
       if (ag.physical() && !spare_kinks_.empty() && ag.kink_queue_unallocated()) {
         ag.adopt_kink_queue(spare_kinks_.back());
         spare_kinks_.pop_back();
       }
       ag.set_rate(t, r);
       if (ag.physical()) {
-        if (!phys_dirty_flag_[static_cast<std::size_t>(a)]) {
-          phys_dirty_flag_[static_cast<std::size_t>(a)] = 1;
+        if (!hot_[static_cast<std::size_t>(a)].phys_dirty) {
+          hot_[static_cast<std::size_t>(a)].phys_dirty = 1;
           phys_dirty_.push_back(a);
         }
         if (++pending_total_ >= options_.kink_budget ||
@@ -624,9 +650,13 @@ class Driver {
     const double bound = a < n() ? state_bound_ : mu_bound_;
     if (!(std::abs(v) <= bound)) report_divergence(a, t, v, bound);
     if (rate_limit_ <= 0) return;
-    auto& w = rate_window_[static_cast<std::size_t>(a)];
-    if (t - w.start >= 1.0) w = {std::floor(t), 0};
-    if (static_cast<double>(++w.count) > rate_limit_) report_rate(a, t, w.count);
+    auto& h = hot_[static_cast<std::size_t>(a)];
+    if (t - h.window_start >= 1.0) {
+      h.window_start = std::floor(t);
+      h.window_count = 0;
+    }
+    if (h.window_count < std::numeric_limits<std::uint32_t>::max()) ++h.window_count;
+    if (static_cast<double>(h.window_count) > rate_limit_) report_rate(a, t, h.window_count);
   }
   [[noreturn]] void report_divergence(Index a, double t, double v, double bound) const {
     std::ostringstream os;
@@ -680,7 +710,10 @@ class Driver {
       if (trigger_.rule() == TriggerRule::periodic)
         rate_limit_ = std::max(rate_limit_, 4.0 / trigger_.params().period);
     }
-    rate_window_.assign(static_cast<std::size_t>(nn + m()), {0.0, 0});
+    for (auto& h : hot_) {
+      h.window_start = 0.0;
+      h.window_count = 0;
+    }
   }
   void update_residual(Index l, double delta) {
     auto& count = resid_updates_[static_cast<std::size_t>(l)];
@@ -716,7 +749,7 @@ class Driver {
   void take_dirty(std::vector<Index>& out) {
     out.assign(phys_dirty_.begin(), phys_dirty_.end());
     for (Index i : phys_dirty_)
-      phys_dirty_flag_[static_cast<std::size_t>(i)] = 0;
+      hot_[static_cast<std::size_t>(i)].phys_dirty = 0;
     phys_dirty_.clear();
     pending_total_ = 0;
   }
@@ -836,8 +869,9 @@ class Driver {
   double next_threshold_time(Index a, double t0) const {
     const double s = rate_of(a);
     const double e0 = error_of(a, t0);
-    const double tau = trigger_.closed_form_root(a, e0, s);
-    auto fires = [&](double t) { return trigger_.fires(a, error_of(a, t), s); };
+    const auto& k = hot_[static_cast<std::size_t>(a)].trigger;
+    const double tau = trigger_.closed_form_root(k, e0, s);
+    auto fires = [&](double t) { return trigger_.fires(k, error_of(a, t), s); };
     return locate(t0, t0 + tau, fires);
   }
   struct Rescheduled {
@@ -1010,14 +1044,14 @@ class Driver {
 
   /// Appends a to list unless it is marked already; true if it was not.
   bool mark(std::vector<Index>& list, Index a) {
-    auto& stamp = marks_[static_cast<std::size_t>(a)].stamp;
+    auto& stamp = hot_[static_cast<std::size_t>(a)].stamp;
     if (stamp == stamp_id_) return false;
     stamp = stamp_id_;
     list.push_back(a);
     return true;
   }
   void touch(Index a) {
-    auto& touched = marks_[static_cast<std::size_t>(a)].touched;
+    auto& touched = hot_[static_cast<std::size_t>(a)].touched;
     if (touched == instant_id_) return;
     touched = instant_id_;
     touched_.push_back(a);
@@ -1037,7 +1071,7 @@ class Driver {
       firing_.push_back(static_cast<Index>(heap_.pop()));
     heap_.pop_upto(T + tol, firing_);
     for (Index a : firing_)
-      cause_[static_cast<std::size_t>(a)] = BroadcastCause::threshold;
+      hot_[static_cast<std::size_t>(a)].cause = BroadcastCause::threshold;
     sort_unique_(firing_);
     int round = 0;
     while (!firing_.empty()) {
@@ -1048,21 +1082,22 @@ class Driver {
         const double old = a < nn ? agents_[static_cast<std::size_t>(a)].tilde()
                                   : virt_[static_cast<std::size_t>(a - nn)].tilde();
         const double v = broadcast(a, T);
-        marks_[static_cast<std::size_t>(a)].delta = v - old;
+        hot_[static_cast<std::size_t>(a)].delta = v - old;
         // Residuals follow each broadcast at once: an exact recompute in update_residual reads
         // every member's y~, so it must not see values whose deltas are still to be added.
         if (a < nn && v != old)
           for (const auto& e : cols_[static_cast<std::size_t>(a)])
             update_residual(e.index, e.coef * (v - old));
-        marks_[static_cast<std::size_t>(a)].fired = instant_id_;
+        hot_[static_cast<std::size_t>(a)].fired = instant_id_;
         touch(a);
-        obs.on_broadcast(Broadcast{T, a, a >= nn, cause_[static_cast<std::size_t>(a)], v, round});
+        obs.on_broadcast(
+            Broadcast{T, a, a >= nn, hot_[static_cast<std::size_t>(a)].cause, v, round});
       }
       // Propagate the new broadcast values into residuals and rates.
       ++stamp_id_;
       dirty_.clear();
       for (Index a : firing_) {
-        const double d = marks_[static_cast<std::size_t>(a)].delta;
+        const double d = hot_[static_cast<std::size_t>(a)].delta;
         if (d == 0.0) continue;
         if (a < nn) {
           mark(dirty_, a);
@@ -1090,13 +1125,15 @@ class Driver {
           mark(candidates_, b);
       next_.clear();
       for (Index c : candidates_) {
-        if (marks_[static_cast<std::size_t>(c)].fired == instant_id_ || !active(c)) continue;
+        auto& h = hot_[static_cast<std::size_t>(c)];
+        if (h.fired == instant_id_ || !active(c)) continue;
         const double s = rate_of(c);
-        if (trigger_.fires(c, error_of(c, T), s) || trigger_.fires(c, error_of(c, T + tol), s)) {
-          cause_[static_cast<std::size_t>(c)] = BroadcastCause::threshold;
+        if (trigger_.fires(h.trigger, error_of(c, T), s) ||
+            trigger_.fires(h.trigger, error_of(c, T + tol), s)) {
+          h.cause = BroadcastCause::threshold;
           next_.push_back(c);
-        } else if (trigger_.sync_fires(c, T - last_of(c), tol)) {
-          cause_[static_cast<std::size_t>(c)] = BroadcastCause::sync;
+        } else if (trigger_.sync_fires(h.trigger, T - last_of(c), tol)) {
+          h.cause = BroadcastCause::sync;
           next_.push_back(c);
         }
       }
@@ -1130,6 +1167,7 @@ class Driver {
                              : c.value * problem_.raw_d()[c.index];
         try {
           problem_ = problem_.with_rhs(c.index, v, false);
+          refresh_grad_coef();
         } catch (const invalid_model& e) {
           throw invalid_model(c.label + ": " + e.what());
         }
@@ -1141,6 +1179,7 @@ class Driver {
                               " out of range");
         try {
           problem_ = problem_.with_cost(c.index, *c.cost);
+          refresh_grad_coef();
         } catch (const invalid_model& e) {
           throw invalid_model(c.label + ": " + e.what());
         }
@@ -1175,12 +1214,14 @@ class Driver {
                               "disconnected; the remaining agents must stay connected");
         try {
           problem_ = problem_.without_agents(removed);
+          refresh_grad_coef();
         } catch (const invalid_model& e) {
           throw invalid_model(c.label + ": " + e.what());
         }
         agent_active_ = still;
         for (Index l = 0; l < mm; ++l)
           row_active_[static_cast<std::size_t>(l)] = problem_.constraint_active(l);
+        sync_active();
         rebuild_structure();
         for (Index i = 0; i < nn; ++i)
           if (!agent_active(i)) set_rate(i, T, 0.0);
@@ -1413,15 +1454,32 @@ class Driver {
 
   static constexpr std::size_t kFewPops = 8;  ///< instant(): popped one by one before pop_upto
   std::size_t instant_id_ = 0, stamp_id_ = 0;
-  /// Per-agent bookkeeping of an instant, one record per agent (real then virtual) so that a
-  /// broadcast touches one cache line of it, not four arrays: the instant it last fired in,
-  /// its mark stamps (dirty / candidate lists, touched list) and its broadcast's change of y~.
-  struct Marks {
+  /// Everything an instant reads or writes about an agent besides its line and its lists, one
+  /// cache line per agent (real then virtual), so that at n = 1e5, where every broadcast's
+  /// agents are cold, a broadcast touches one line per agent here instead of one in each of
+  /// six arrays: the instant it last fired in, its mark stamps (dirty / candidate lists,
+  /// touched list), its broadcast's change of y~, its trigger constants (copied from trigger_,
+  /// which does not change after construction), its broadcast-rate window and the cause of
+  /// its pending broadcast.
+  struct alignas(64) Hot {
     std::size_t fired = 0, stamp = 0, touched = 0;
     double delta = 0.0;
+    typename Trigger<double>::Local trigger;
+    double window_start = 0.0;       ///< the rate window's start (check_broadcast)
+    std::uint32_t window_count = 0;  ///< broadcasts in it; saturates at 2^32 - 1
+    BroadcastCause cause = BroadcastCause::threshold;
+    std::uint8_t active = 1;      ///< agent_active_ / row_active_ (sync_active())
+    std::uint8_t phys_dirty = 0;  ///< a real agent in phys_dirty_
   };
-  std::vector<Marks> marks_;
-  std::vector<BroadcastCause> cause_;
+  static_assert(sizeof(Hot) == 64, "one cache line per agent");
+  std::vector<Hot> hot_;
+  /// The costs' gradient coefficients, 16 B per agent instead of the 48 B of a Cost: at
+  /// n = 1e5 a broadcast's three agents read one or two cold lines instead of three. A smooth
+  /// cost (a = NaN; a quadratic cost has a > 0) is evaluated by problem_.
+  struct GradCoef {
+    double a = 0.0, b = 0.0;
+  };
+  std::vector<GradCoef> grad_coef_;
   std::vector<Index> firing_, next_, dirty_, candidates_, touched_;
   std::vector<Rescheduled> rescheduled_;
   /// Sorts agent lists (firing sets, batches), dropping repeats: by a sweep when a list holds a
@@ -1431,14 +1489,9 @@ class Driver {
   std::vector<double> cz_;
   std::size_t continuous_rhs_ = 0;
 
-  struct RateWindow {
-    double start;
-    std::size_t count;
-  };
   double state_bound_ = std::numeric_limits<double>::infinity();
   double mu_bound_ = std::numeric_limits<double>::infinity();
   double rate_limit_ = -1.0;
-  std::vector<RateWindow> rate_window_;
 
   std::unique_ptr<detail::ThreadPool> pool_;
   std::vector<Index> traced_, phys_dirty_, work_;
@@ -1447,7 +1500,6 @@ class Driver {
   std::vector<const void*> batch_kink_data_;  ///< their kink buffers' addresses (prefetch)
   std::vector<typename AgentType::KinkQueue> spare_kinks_;  ///< drained queues, for adoption
   double batch_t_ = 0.0;
-  std::vector<char> phys_dirty_flag_;
   std::size_t pending_total_ = 0;
   std::optional<KktSolution> optimum_;
 };

@@ -23,6 +23,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -35,7 +36,7 @@ namespace etopt {
 
 enum class TriggerRule { decentralized, centralized, continuous, periodic, absolute, mixed };
 enum class TriggerForm { proof, paper_literal };
-enum class BroadcastCause { init, threshold, sync, periodic, central, scenario };
+enum class BroadcastCause : std::uint8_t { init, threshold, sync, periodic, central, scenario };
 
 inline const char* to_string(BroadcastCause c) noexcept {
   switch (c) {
@@ -153,21 +154,40 @@ class Trigger {
   Scalar gamma(Index a) const { return p_.gamma[static_cast<std::size_t>(a)]; }
   Scalar r_min(Index a) const { return p_.r_min[static_cast<std::size_t>(a)]; }
 
-  /// Threshold c + beta_a |s| of rule (ii).
-  Scalar threshold(Index a, Scalar s) const {
-    return c_ + beta_[static_cast<std::size_t>(a)] * std::abs(s);
+  /// Agent a's own constants of rules (i) and (ii): beta_a of the threshold c + beta_a |s| and
+  /// r_min_a. The rules below take them by value too, for a caller that keeps them next to the
+  /// agent's other per-broadcast data (the driver: one cache line per agent at n = 1e5).
+  struct Local {
+    Scalar beta = 0, r_min = 0;
+  };
+  Local local(Index a) const {
+    const auto k = static_cast<std::size_t>(a);
+    return {k < beta_.size() ? beta_[k] : Scalar(0), k < p_.r_min.size() ? p_.r_min[k] : Scalar(0)};
   }
+
+  /// Threshold c + beta_a |s| of rule (ii).
+  Scalar threshold(Index a, Scalar s) const { return threshold(local(a), s); }
+  Scalar threshold(const Local& k, Scalar s) const { return c_ + k.beta * std::abs(s); }
   /// Rule (ii) with the tie rule: |e| >= threshold and e != 0.
-  bool fires(Index a, Scalar e, Scalar s) const { return e != 0 && std::abs(e) >= threshold(a, s); }
+  bool fires(Index a, Scalar e, Scalar s) const { return fires(local(a), e, s); }
+  bool fires(const Local& k, Scalar e, Scalar s) const {
+    return e != 0 && std::abs(e) >= threshold(k, s);
+  }
   /// Rule (i): event_tol < r <= r_min_a + event_tol.
   bool sync_fires(Index a, Scalar r, Scalar event_tol) const {
-    return r > event_tol && r <= r_min(a) + event_tol;
+    return sync_fires(local(a), r, event_tol);
+  }
+  bool sync_fires(const Local& k, Scalar r, Scalar event_tol) const {
+    return r > event_tol && r <= k.r_min + event_tol;
   }
   /// Closed form of rule (ii): the smallest tau >= 0 with |e0 + s tau| >= threshold (and
   /// e != 0), +inf if it never fires while s stays constant.
   Scalar closed_form_root(Index a, Scalar e0, Scalar s) const {
-    const Scalar thr = threshold(a, s);
-    if (fires(a, e0, s)) return 0;
+    return closed_form_root(local(a), e0, s);
+  }
+  Scalar closed_form_root(const Local& k, Scalar e0, Scalar s) const {
+    const Scalar thr = threshold(k, s);
+    if (fires(k, e0, s)) return 0;
     if (s == 0) return std::numeric_limits<Scalar>::infinity();
     const Scalar as = std::abs(s);
     // e moves towards sign(s); if e0 is on the other side it first crosses zero.
