@@ -251,7 +251,7 @@ class Agent {
   void prefetch_physical() const noexcept { detail::prefetch_lines(&py_, 4); }
   void prefetch_boxed() const noexcept {
     if (exact_)
-      detail::prefetch_lines(&*propagator_, 5);
+      detail::prefetch_lines(&*propagator_, 4);  // its spectral part
     else if (stepper_)
       detail::prefetch_lines(&*stepper_, 4);
   }
@@ -384,21 +384,24 @@ class Agent {
   KinkQueue pending_;
   bool physical_ = false;
   std::string name_;  // read-only after construction: shares the optimisation layer's lines
+  // The physical part, ordered by path: the exact path's step reads the first two lines only
+  // (input line, state, flags, propagator, step count, settings' bound), the odeint path also
+  // the last two (stepper, plant, observer). At n = 1e5 every line is a DRAM miss per step.
   alignas(64) double py_ = 0.0;
   double pt_ = 0.0, pg_ = 0.0;  ///< the physical layer's input line (py_ at pt_, slope pg_)
+  double z_t_ = 0.0;            ///< time of state_ on the exact path
+  State state_;
   bool started_ = false;
   bool exact_ = false;
   bool after_kink_ = false;  ///< no step since the last restart at a kink
-  double kink_dt_ = 0.0;     ///< the step size proposed after the first step after a kink
-  double z_t_ = 0.0;         ///< time of state_ on the exact path
-  State state_;
+  detail::Boxed<detail::LinearPropagator> propagator_;
+  std::size_t steps_ = 0;
+  IntegratorSettings settings_;
+  detail::Boxed<Stepper> stepper_;
+  double kink_dt_ = 0.0;  ///< the step size proposed after the first step after a kink
+  mutable std::size_t rhs_evaluations_ = 0;
   Plant plant_;
   Observer observer_;
-  detail::Boxed<detail::LinearPropagator> propagator_;
-  detail::Boxed<Stepper> stepper_;
-  IntegratorSettings settings_;
-  std::size_t steps_ = 0;
-  mutable std::size_t rhs_evaluations_ = 0;
 };
 
 }  // namespace etopt

@@ -212,8 +212,9 @@ class LinearPropagator {
     kappa_ = (std::exp(l_ * tau) - c0_ - c1_ * (l_ - c_)) / ql_;
   }
 
+  // What a spectral propagation over a new interval reads comes first (four cache lines with
+  // the class's alignment); E_ only on a repeated interval or the general exponential.
   Eigen::Matrix3d M_;  ///< A - c I (spectral), A (general exponential)
-  Eigen::Matrix3d E_;  ///< e^{A tau} at last_tau_ (general exponential; spectral: on a repeat)
   Eigen::Vector3d P_, Q_;
   double c_ = 0.0, s_ = 0.0, l_ = 0.0, ql_ = 1.0;
   double c0_ = 1.0, c1_ = 0.0, kappa_ = 0.0;
@@ -221,6 +222,7 @@ class LinearPropagator {
   double last_tau_ = -1.0;
   bool spectral_ = true;
   bool formed_ = false;  ///< spectral: E_ holds e^{A last_tau_} (formed on the first repeat)
+  Eigen::Matrix3d E_;    ///< e^{A tau} at last_tau_ (general exponential; spectral: on a repeat)
 };
 
 }  // namespace etopt::detail
