@@ -42,3 +42,14 @@ set_tests_properties(bench_smoke bench_baseline_matches_driver bench_run_smoke
                      PROPERTIES LABELS bench TIMEOUT 300)
 set_tests_properties(bench_baseline_matches_driver PROPERTIES
                      PASS_REGULAR_EXPRESSION "baseline B matches the driver")
+
+# cache_misses.sh once at a tiny size, where valgrind is installed (it is not a dependency of
+# the project; bench/README.md says how to get it).
+find_program(ETOPT_VALGRIND valgrind)
+if(ETOPT_VALGRIND)
+  add_test(NAME bench_cache_misses_smoke
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cache_misses.sh --bench $<TARGET_FILE:bench_run>
+                   --t0 0.5 --t1 1 -- W3 --n 50 --physical exact)
+  set_tests_properties(bench_cache_misses_smoke PROPERTIES LABELS bench TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "ll_misses_per_broadcast=[0-9]")
+endif()

@@ -235,13 +235,13 @@ class Driver {
           std::to_string(kListedObserverWarnings) + " are listed)");
     agent_active_.assign(static_cast<std::size_t>(n), 1);
     row_active_.assign(static_cast<std::size_t>(m), 1);
-    refresh_grad_coef();
     hot_.assign(static_cast<std::size_t>(n + m), Hot{});
+    for (Index l = 0; l < m; ++l)
+      hot_[static_cast<std::size_t>(n + l)].kind.row = {0.0, 0};
+    refresh_grad_coef();
     for (Index a = 0; a < n + m; ++a)
       hot_[static_cast<std::size_t>(a)].trigger = trigger_.local(a);
     sort_unique_ = detail::SweepSort(static_cast<std::size_t>(n + m));
-    resid_.assign(static_cast<std::size_t>(m), 0.0);
-    resid_updates_.assign(static_cast<std::size_t>(m), 0);
     traced_.resize(static_cast<std::size_t>(n));
     for (Index i = 0; i < n; ++i)
       traced_[static_cast<std::size_t>(i)] = i;
@@ -560,17 +560,21 @@ class Driver {
       r += e.coef * agents_[static_cast<std::size_t>(e.index)].tilde();
     return r;
   }
-  /// problem_.grad(i, z) from grad_coef_: the same arithmetic for a quadratic cost.
+  /// Constraint l's residual C y~ - d, kept incrementally (update_residual).
+  double& resid(Index l) noexcept { return hot_[static_cast<std::size_t>(n() + l)].kind.row.resid; }
+  double resid(Index l) const noexcept {
+    return hot_[static_cast<std::size_t>(n() + l)].kind.row.resid;
+  }
+  /// problem_.grad(i, z) from the hot record: the same arithmetic for a quadratic cost.
   double grad(Index i, double z) const {
-    const auto& k = grad_coef_[static_cast<std::size_t>(i)];
+    const auto& k = hot_[static_cast<std::size_t>(i)].kind.grad;
     if (!(k.a > 0.0)) return problem_.grad(i, z);  // NaN: a smooth cost
     return problem_.cost_scale() * (2.0 * k.a * z + k.b);
   }
   void refresh_grad_coef() {
-    grad_coef_.resize(static_cast<std::size_t>(n()));
     for (Index i = 0; i < n(); ++i) {
       const Cost& c = problem_.cost(i);
-      auto& k = grad_coef_[static_cast<std::size_t>(i)];
+      auto& k = hot_[static_cast<std::size_t>(i)].kind.grad;
       k.a = c.is_quadratic() ? c.as_quadratic().a() : std::numeric_limits<double>::quiet_NaN();
       k.b = c.is_quadratic() ? c.as_quadratic().b() : 0.0;
     }
@@ -581,7 +585,7 @@ class Driver {
     double g = -grad(i, a.tilde());
     for (const auto& e : cols_[static_cast<std::size_t>(i)]) {
       const auto l = static_cast<std::size_t>(e.index);
-      if (augmented()) g -= e.coef * resid_[l];
+      if (augmented()) g -= e.coef * resid(static_cast<Index>(l));
       g -= e.coef * virt_[l].tilde();
     }
     return g;
@@ -716,12 +720,12 @@ class Driver {
     }
   }
   void update_residual(Index l, double delta) {
-    auto& count = resid_updates_[static_cast<std::size_t>(l)];
+    auto& count = hot_[static_cast<std::size_t>(n() + l)].kind.row.updates;
     if (++count >= rows_[static_cast<std::size_t>(l)].size()) {
       count = 0;
-      resid_[static_cast<std::size_t>(l)] = residual_exact(l);
+      resid(l) = residual_exact(l);
     } else {
-      resid_[static_cast<std::size_t>(l)] += delta;
+      resid(l) += delta;
     }
   }
 
@@ -963,16 +967,13 @@ class Driver {
   void refresh_rates(double t) {
     const Index nn = n(), mm = m();
     for (Index l = 0; l < mm; ++l) {
-      resid_[static_cast<std::size_t>(l)] =
-          row_active_[static_cast<std::size_t>(l)] ? residual_exact(l) : 0.0;
-      resid_updates_[static_cast<std::size_t>(l)] = 0;
+      resid(l) = row_active_[static_cast<std::size_t>(l)] ? residual_exact(l) : 0.0;
+      hot_[static_cast<std::size_t>(n() + l)].kind.row.updates = 0;
     }
     for (Index i = 0; i < nn; ++i)
       set_rate(i, t, compute_g(i));
     for (Index l = 0; l < mm; ++l)
-      set_rate(
-          nn + l, t,
-          row_active_[static_cast<std::size_t>(l)] ? resid_[static_cast<std::size_t>(l)] : 0.0);
+      set_rate(nn + l, t, row_active_[static_cast<std::size_t>(l)] ? resid(l) : 0.0);
   }
   /// A continued run: threshold roots beyond the previous run's horizon were dropped (locate()
   /// stops at horizon + 1), so look for them again up to the new horizon. (The centralized
@@ -1012,8 +1013,7 @@ class Driver {
         g2 += agents_[static_cast<std::size_t>(i)].rate() *
               agents_[static_cast<std::size_t>(i)].rate();
     for (Index l = 0; l < mm; ++l)
-      if (row_active_[static_cast<std::size_t>(l)])
-        r2 += resid_[static_cast<std::size_t>(l)] * resid_[static_cast<std::size_t>(l)];
+      if (row_active_[static_cast<std::size_t>(l)]) r2 += resid(l) * resid(l);
     const auto c = trigger_.central(g2, r2, problem_.M_lo(), problem_.M_hi());
     if (!(c.A > 0)) {
       global_next_ = std::numeric_limits<double>::infinity();
@@ -1042,6 +1042,17 @@ class Driver {
     schedule_after_global(T);
   }
 
+  /// Advances a 32-bit instant / round id; before it would wrap, the records' fields that hold
+  /// old ids are cleared and the count restarts at 1 (once per 2^32 - 1 instants or rounds).
+  template <class Clear>
+  void next_id(std::uint32_t& id, Clear clear) {
+    if (id == std::numeric_limits<std::uint32_t>::max()) {
+      for (auto& h : hot_)
+        clear(h);
+      id = 0;
+    }
+    ++id;
+  }
   /// Appends a to list unless it is marked already; true if it was not.
   bool mark(std::vector<Index>& list, Index a) {
     auto& stamp = hot_[static_cast<std::size_t>(a)].stamp;
@@ -1060,7 +1071,7 @@ class Driver {
   /// One broadcast instant of the threshold family with its cascade (ALGORITHM.md 4.1).
   template <class Obs>
   void instant(double T, Obs& obs) {
-    ++instant_id_;
+    next_id(instant_id_, [](auto& h) { h.fired = h.touched = 0; });
     const Index nn = n();
     const double tol = options_.event_tol;
     firing_.clear();
@@ -1078,11 +1089,12 @@ class Driver {
       ++round;
       if (round > n() + m() + 1)
         throw numerical_failure("cascade did not terminate at t = " + num(T), "driver", T);
+      deltas_.clear();
       for (Index a : firing_) {
         const double old = a < nn ? agents_[static_cast<std::size_t>(a)].tilde()
                                   : virt_[static_cast<std::size_t>(a - nn)].tilde();
         const double v = broadcast(a, T);
-        hot_[static_cast<std::size_t>(a)].delta = v - old;
+        deltas_.push_back(v - old);
         // Residuals follow each broadcast at once: an exact recompute in update_residual reads
         // every member's y~, so it must not see values whose deltas are still to be added.
         if (a < nn && v != old)
@@ -1094,10 +1106,11 @@ class Driver {
             Broadcast{T, a, a >= nn, hot_[static_cast<std::size_t>(a)].cause, v, round});
       }
       // Propagate the new broadcast values into residuals and rates.
-      ++stamp_id_;
+      next_id(stamp_id_, [](auto& h) { h.stamp = 0; });
       dirty_.clear();
-      for (Index a : firing_) {
-        const double d = hot_[static_cast<std::size_t>(a)].delta;
+      for (std::size_t k = 0; k < firing_.size(); ++k) {
+        const Index a = firing_[k];
+        const double d = deltas_[k];
         if (d == 0.0) continue;
         if (a < nn) {
           mark(dirty_, a);
@@ -1114,7 +1127,7 @@ class Driver {
         }
       }
       for (Index a : dirty_) {
-        const double r = a < nn ? compute_g(a) : resid_[static_cast<std::size_t>(a - nn)];
+        const double r = a < nn ? compute_g(a) : resid(a - nn);
         set_rate(a, T, r);
         touch(a);
       }
@@ -1279,7 +1292,7 @@ class Driver {
         for (const auto& e : rows_[static_cast<std::size_t>(l)])
           r += e.coef * z[static_cast<std::size_t>(e.index)];
       }
-      resid_[static_cast<std::size_t>(l)] = r;
+      resid(l) = r;
       dz[static_cast<std::size_t>(nn + l)] = r;
     }
     for (Index i = 0; i < nn; ++i) {
@@ -1289,7 +1302,7 @@ class Driver {
         g = -problem_.grad(i, z[ii]);
         for (const auto& e : cols_[ii]) {
           const auto l = static_cast<std::size_t>(e.index);
-          if (augmented()) g -= e.coef * resid_[l];
+          if (augmented()) g -= e.coef * resid(static_cast<Index>(l));
           g -= e.coef * z[static_cast<std::size_t>(nn) + l];
         }
       }
@@ -1439,8 +1452,6 @@ class Driver {
 
   Lists rows_, cols_;
   Eigen::VectorXd d_;
-  std::vector<double> resid_;
-  std::vector<std::size_t> resid_updates_;
   std::vector<char> agent_active_, row_active_;
 
   std::vector<ScenarioChange> scenario_;
@@ -1453,33 +1464,37 @@ class Driver {
   std::size_t period_index_ = 0;
 
   static constexpr std::size_t kFewPops = 8;  ///< instant(): popped one by one before pop_upto
-  std::size_t instant_id_ = 0, stamp_id_ = 0;
+  std::uint32_t instant_id_ = 0, stamp_id_ = 0;
+  std::vector<double> deltas_;  ///< the firing agents' changes of y~ in a round (by position)
   /// Everything an instant reads or writes about an agent besides its line and its lists, one
   /// cache line per agent (real then virtual), so that at n = 1e5, where every broadcast's
   /// agents are cold, a broadcast touches one line per agent here instead of one in each of
-  /// six arrays: the instant it last fired in, its mark stamps (dirty / candidate lists,
-  /// touched list), its broadcast's change of y~, its trigger constants (copied from trigger_,
-  /// which does not change after construction), its broadcast-rate window and the cause of
-  /// its pending broadcast.
+  /// nine arrays: the instant it last fired in and its mark stamps (dirty / candidate lists,
+  /// touched list; 32-bit, restarted by restart_ids() before they wrap), its trigger constants
+  /// (copied from trigger_, which does not change after construction), its broadcast-rate
+  /// window, the cause of its pending broadcast, and per kind: a real agent's cost gradient
+  /// coefficients (grad(); a = NaN: a smooth cost, evaluated by problem_), a constraint's
+  /// residual C y~ - d and the incremental updates since its last exact recompute.
   struct alignas(64) Hot {
-    std::size_t fired = 0, stamp = 0, touched = 0;
-    double delta = 0.0;
-    typename Trigger<double>::Local trigger;
+    std::uint32_t fired = 0, stamp = 0, touched = 0;
+    std::uint32_t window_count = 0;  ///< broadcasts in the rate window; saturates at 2^32 - 1
     double window_start = 0.0;       ///< the rate window's start (check_broadcast)
-    std::uint32_t window_count = 0;  ///< broadcasts in it; saturates at 2^32 - 1
+    typename Trigger<double>::Local trigger;
+    union {
+      struct {
+        double a, b;
+      } grad;  ///< real agent
+      struct {
+        double resid;
+        std::uint32_t updates;
+      } row;  ///< constraint (virtual agent)
+    } kind = {{0.0, 0.0}};
     BroadcastCause cause = BroadcastCause::threshold;
     std::uint8_t active = 1;      ///< agent_active_ / row_active_ (sync_active())
     std::uint8_t phys_dirty = 0;  ///< a real agent in phys_dirty_
   };
   static_assert(sizeof(Hot) == 64, "one cache line per agent");
   std::vector<Hot> hot_;
-  /// The costs' gradient coefficients, 16 B per agent instead of the 48 B of a Cost: at
-  /// n = 1e5 a broadcast's three agents read one or two cold lines instead of three. A smooth
-  /// cost (a = NaN; a quadratic cost has a > 0) is evaluated by problem_.
-  struct GradCoef {
-    double a = 0.0, b = 0.0;
-  };
-  std::vector<GradCoef> grad_coef_;
   std::vector<Index> firing_, next_, dirty_, candidates_, touched_;
   std::vector<Rescheduled> rescheduled_;
   /// Sorts agent lists (firing sets, batches), dropping repeats: by a sweep when a list holds a
