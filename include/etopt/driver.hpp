@@ -1042,11 +1042,17 @@ class Driver {
     schedule_after_global(T);
   }
 
+  /// The largest instant / round id; ETOPT_DRIVER_ID_LIMIT lowers it for a test of the restart.
+#ifdef ETOPT_DRIVER_ID_LIMIT
+  static constexpr std::uint32_t kIdLimit = ETOPT_DRIVER_ID_LIMIT;
+#else
+  static constexpr std::uint32_t kIdLimit = std::numeric_limits<std::uint32_t>::max();
+#endif
   /// Advances a 32-bit instant / round id; before it would wrap, the records' fields that hold
   /// old ids are cleared and the count restarts at 1 (once per 2^32 - 1 instants or rounds).
   template <class Clear>
   void next_id(std::uint32_t& id, Clear clear) {
-    if (id == std::numeric_limits<std::uint32_t>::max()) {
+    if (id == kIdLimit) {
       for (auto& h : hot_)
         clear(h);
       id = 0;
