@@ -1476,7 +1476,7 @@ class Driver {
   /// cache line per agent (real then virtual), so that at n = 1e5, where every broadcast's
   /// agents are cold, a broadcast touches one line per agent here instead of one in each of
   /// nine arrays: the instant it last fired in and its mark stamps (dirty / candidate lists,
-  /// touched list; 32-bit, restarted by restart_ids() before they wrap), its trigger constants
+  /// touched list; 32-bit, restarted by next_id() before they wrap), its trigger constants
   /// (copied from trigger_, which does not change after construction), its broadcast-rate
   /// window, the cause of its pending broadcast, and per kind: a real agent's cost gradient
   /// coefficients (grad(); a = NaN: a smooth cost, evaluated by problem_), a constraint's
