@@ -212,8 +212,8 @@ class LinearPropagator {
     kappa_ = (std::exp(l_ * tau) - c0_ - c1_ * (l_ - c_)) / ql_;
   }
 
-  // What a spectral propagation over a new interval reads comes first (four cache lines with
-  // the class's alignment); E_ only on a repeated interval or the general exponential.
+  // What a spectral propagation over a new interval reads comes first (202 bytes: four or five
+  // cache lines); E_ only on a repeated interval or the general exponential.
   Eigen::Matrix3d M_;  ///< A - c I (spectral), A (general exponential)
   Eigen::Vector3d P_, Q_;
   double c_ = 0.0, s_ = 0.0, l_ = 0.0, ql_ = 1.0;
