@@ -12,6 +12,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -19,6 +20,14 @@
 
 #include "driver_util.hpp"
 #include "test_util.hpp"
+
+// The id restart test lowers the Driver's 32-bit instant / round id limit.
+template <>
+struct etopt::detail::DriverTestAccess<etopt::Driver<etopt::LinearPlant>> {
+  static void set_id_limit(etopt::Driver<etopt::LinearPlant>& d, std::uint32_t limit) {
+    d.id_limit_ = limit;
+  }
+};
 
 namespace {
 
@@ -525,6 +534,31 @@ TEST(DriverContinuous, FollowsTheMatrixExponentialOfThePrimalDualFlow) {
     }
   }
   EXPECT_LT(max_dev, 1e-7);
+}
+
+// ---- the 32-bit instant and round ids restart before they wrap -------------------------------
+
+TEST(DriverIdRestart, RestartedIdsKeepEveryInstantExact) {
+  // With the ids' limit lowered to 5 they restart every few instants and rounds (next_id()
+  // clears the records' old ids); a stale mark taken for a current one would drop an agent
+  // from a cascade or from the rescheduling. Every instant must still match the reference.
+  const auto r = etopt_test::random_instance(101, mid_sized());
+  const auto problem = r.problem();
+  const Index N = r.n + r.m;
+  const auto tp =
+      etopt_test::heterogeneous(7, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()), 0.3, 0.9, 0.15);
+  Driver<LinearPlant> driver(problem, r.graph, Trigger<double>(tp, N),
+                             etopt_test::plain_agents(r.x0), etopt_test::optimisation_only());
+  etopt::detail::DriverTestAccess<Driver<LinearPlant>>::set_id_limit(driver, 5);
+  Recorder rec;
+  driver.run(3.0, 0.0, rec);
+  ASSERT_TRUE(etopt_test::log_invariant_errors(rec.broadcasts, N).empty())
+      << join(etopt_test::log_invariant_errors(rec.broadcasts, N));
+  etopt_test::Reference ref(problem, r.graph, tp, true, 1e-12);
+  const auto rep = ref.replay(rec.broadcasts);
+  EXPECT_TRUE(rep.errors.empty()) << join(rep.errors);
+  EXPECT_GE(rep.instants, 1000u) << "the ids restarted a few hundred times";
+  EXPECT_GE(rep.max_round, 2) << "cascades: the round id restarted inside instants too";
 }
 
 }  // namespace

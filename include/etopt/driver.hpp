@@ -151,8 +151,18 @@ struct NullObserver {
   void on_scenario(double /*t*/, SampleView& /*view*/, const ScenarioChange& /*change*/) {}
 };
 
+namespace detail {
+/// Access to a Driver's internals for the library's own tests (tests/driver_test.cpp); not an
+/// interface: specialised nowhere in the library.
+template <class D>
+struct DriverTestAccess;
+}  // namespace detail
+
 template <class Plant, class Observer = LadrcObserver<double>>
 class Driver {
+  template <class D>
+  friend struct detail::DriverTestAccess;
+
  public:
   using AgentType = Agent<Plant, Observer>;
   /// Agents failing the observer's sufficient condition that get a warning each; the rest are
@@ -1042,17 +1052,11 @@ class Driver {
     schedule_after_global(T);
   }
 
-  /// The largest instant / round id; ETOPT_DRIVER_ID_LIMIT lowers it for a test of the restart.
-#ifdef ETOPT_DRIVER_ID_LIMIT
-  static constexpr std::uint32_t kIdLimit = ETOPT_DRIVER_ID_LIMIT;
-#else
-  static constexpr std::uint32_t kIdLimit = std::numeric_limits<std::uint32_t>::max();
-#endif
   /// Advances a 32-bit instant / round id; before it would wrap, the records' fields that hold
   /// old ids are cleared and the count restarts at 1 (once per 2^32 - 1 instants or rounds).
   template <class Clear>
   void next_id(std::uint32_t& id, Clear clear) {
-    if (id == kIdLimit) {
+    if (id == id_limit_) {
       for (auto& h : hot_)
         clear(h);
       id = 0;
@@ -1471,6 +1475,8 @@ class Driver {
 
   static constexpr std::size_t kFewPops = 8;  ///< instant(): popped one by one before pop_upto
   std::uint32_t instant_id_ = 0, stamp_id_ = 0;
+  /// The largest instant / round id (a test lowers it to exercise the restart in next_id()).
+  std::uint32_t id_limit_ = std::numeric_limits<std::uint32_t>::max();
   std::vector<double> deltas_;  ///< the firing agents' changes of y~ in a round (by position)
   /// Everything an instant reads or writes about an agent besides its line and its lists, one
   /// cache line per agent (real then virtual), so that at n = 1e5, where every broadcast's
