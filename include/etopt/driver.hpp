@@ -248,7 +248,8 @@ class Driver {
     hot_.assign(static_cast<std::size_t>(n + m), Hot{});
     for (Index l = 0; l < m; ++l)
       hot_[static_cast<std::size_t>(n + l)].kind.row = {0.0, 0};
-    refresh_grad_coef();
+    for (Index i = 0; i < n; ++i)
+      refresh_grad_coef(i);
     for (Index a = 0; a < n + m; ++a)
       hot_[static_cast<std::size_t>(a)].trigger = trigger_.local(a);
     sort_unique_ = detail::SweepSort(static_cast<std::size_t>(n + m));
@@ -581,13 +582,12 @@ class Driver {
     if (!(k.a > 0.0)) return problem_.grad(i, z);  // NaN: a smooth cost
     return problem_.cost_scale() * (2.0 * k.a * z + k.b);
   }
-  void refresh_grad_coef() {
-    for (Index i = 0; i < n(); ++i) {
-      const Cost& c = problem_.cost(i);
-      auto& k = hot_[static_cast<std::size_t>(i)].kind.grad;
-      k.a = c.is_quadratic() ? c.as_quadratic().a() : std::numeric_limits<double>::quiet_NaN();
-      k.b = c.is_quadratic() ? c.as_quadratic().b() : 0.0;
-    }
+  /// Copies agent i's cost coefficients into its hot record (construction, a cost change).
+  void refresh_grad_coef(Index i) {
+    const Cost& c = problem_.cost(i);
+    auto& k = hot_[static_cast<std::size_t>(i)].kind.grad;
+    k.a = c.is_quadratic() ? c.as_quadratic().a() : std::numeric_limits<double>::quiet_NaN();
+    k.b = c.is_quadratic() ? c.as_quadratic().b() : 0.0;
   }
   double compute_g(Index i) const {
     if (!agent_active(i)) return 0.0;
@@ -1190,7 +1190,6 @@ class Driver {
                              : c.value * problem_.raw_d()[c.index];
         try {
           problem_ = problem_.with_rhs(c.index, v, false);
-          refresh_grad_coef();
         } catch (const invalid_model& e) {
           throw invalid_model(c.label + ": " + e.what());
         }
@@ -1202,7 +1201,7 @@ class Driver {
                               " out of range");
         try {
           problem_ = problem_.with_cost(c.index, *c.cost);
-          refresh_grad_coef();
+          refresh_grad_coef(c.index);  // the only cost that changed
         } catch (const invalid_model& e) {
           throw invalid_model(c.label + ": " + e.what());
         }
@@ -1237,7 +1236,6 @@ class Driver {
                               "disconnected; the remaining agents must stay connected");
         try {
           problem_ = problem_.without_agents(removed);
-          refresh_grad_coef();
         } catch (const invalid_model& e) {
           throw invalid_model(c.label + ": " + e.what());
         }
