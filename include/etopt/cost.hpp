@@ -43,7 +43,9 @@ class QuadraticCost {
   double b() const noexcept { return b_; }
   double c() const noexcept { return c_; }
   double value(double z) const noexcept { return (a_ * z + b_) * z + c_; }
-  double grad(double z) const noexcept { return 2.0 * a_ * z + b_; }
+  double grad(double z) const noexcept { return gradient(a_, b_, z); }
+  /// f'(z) = 2 a z + b from the coefficients (for callers that keep them elsewhere: Driver).
+  static double gradient(double a, double b, double z) noexcept { return 2.0 * a * z + b; }
   double curvature(double /*z*/) const noexcept { return 2.0 * a_; }
   CurvatureBounds bounds() const noexcept { return {2.0 * a_, 2.0 * a_}; }
 

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "etopt/agent.hpp"
+#include "etopt/cost.hpp"
 #include "etopt/detail/indexed_heap.hpp"
 #include "etopt/detail/odeint_dopri5.hpp"
 #include "etopt/detail/prefetch.hpp"
@@ -580,7 +581,7 @@ class Driver {
   double grad(Index i, double z) const {
     const auto& k = hot_[static_cast<std::size_t>(i)].kind.grad;
     if (!(k.a > 0.0)) return problem_.grad(i, z);  // NaN: a smooth cost
-    return problem_.cost_scale() * (2.0 * k.a * z + k.b);
+    return problem_.cost_scale() * QuadraticCost::gradient(k.a, k.b, z);
   }
   /// Copies agent i's cost coefficients into its hot record (construction, a cost change).
   void refresh_grad_coef(Index i) {
