@@ -266,40 +266,42 @@ TEST(Agent, TakenKinksAdvancedElsewhereGiveTheSameStateAsAdvanceTo) {
   }
 }
 
-TEST(Agent, AdoptedKinkQueueIsUsedOnlyWhenTheAgentHasNone) {
-  // The Driver's recycling: after take_kinks() into a queue without memory the agent holds none;
-  // adopt_kink_queue() gives it a drained queue (its old contents dropped), which the next kinks
-  // fill; an agent that still holds memory or kinks keeps its own queue.
-  Agent<LinearPlant> a("x", LinearPlant(-2.0, 1.5, 0.3, -0.1), observer(0.05), 0.2);
-  Agent<LinearPlant> b = a;
-  IntegratorSettings s;
-  a.enable_physical(s, 0.0);
-  b.enable_physical(s, 0.0);
-  a.set_rate(0.0, 1.0);
-  b.set_rate(0.0, 1.0);
-  EXPECT_FALSE(a.kink_queue_unallocated());
-  Agent<LinearPlant>::KinkQueue taken;
-  a.take_kinks(taken);
-  EXPECT_TRUE(a.kink_queue_unallocated());
-  Agent<LinearPlant>::KinkQueue spare;
-  spare.reserve(4);
-  spare.push_back({7.0, 7.0, 7.0});
-  a.adopt_kink_queue(spare);
-  EXPECT_FALSE(a.kink_queue_unallocated());
-  EXPECT_EQ(a.pending_kinks(), 0u);  // the spare's stale kink is not a kink of this agent
-  EXPECT_EQ(spare.capacity(), 0u);
-  a.set_rate(0.2, -0.5);
-  Agent<LinearPlant>::KinkQueue other;
-  other.reserve(2);
-  a.adopt_kink_queue(other);  // a has a kink queued: keeps its queue
-  EXPECT_EQ(other.capacity(), 2u);
-  EXPECT_EQ(a.pending_kinks(), 1u);
-  a.advance_through(taken, 0.1);
-  b.advance_to(0.1);  // the same propagation intervals, so the states agree bit for bit
-  b.set_rate(0.2, -0.5);
-  const auto sa = a.advance_to(0.5), sb = b.advance_to(0.5);
-  for (int k = 0; k < 4; ++k)
-    EXPECT_EQ(sa[k], sb[k]) << "component " << k;
+TEST(Agent, KinksKeptByTheCallerGiveTheSameStateAsQueuedOnes) {
+  // The Driver's kink log: set_line_rate() queues nothing, the caller keeps {t, y(t), g} and
+  // hands them to advance_through(first, last, t) - the same state, bit for bit, as set_rate()
+  // + advance_to() on a twin, on both paths, with two kinks at one instant among them.
+  for (bool exact : {true, false}) {
+    IntegratorSettings s;
+    s.exact_linear = exact;
+    Agent<LinearPlant> a("x", LinearPlant(-2.0, 1.5, 0.3, -0.1), observer(0.05), 0.2);
+    Agent<LinearPlant> b = a;
+    a.enable_physical(s, 0.0);
+    b.enable_physical(s, 0.0);
+    const double times[] = {0.0, 0.1, 0.1, 0.25, 0.4};
+    const double rates[] = {1.0, -0.5, 0.75, 2.0, -1.0};
+    std::vector<Agent<LinearPlant>::Kink> kept;
+    for (int k = 0; k < 5; ++k) {
+      a.set_line_rate(times[k], rates[k]);
+      kept.push_back({times[k], a.y(times[k]), rates[k]});
+      b.set_rate(times[k], rates[k]);
+      if (k == 2) {  // a first batch at 0.2, as the Driver's
+        a.advance_through(kept.data(), kept.data() + kept.size(), 0.2);
+        kept.clear();
+        b.advance_to(0.2);
+      }
+    }
+    EXPECT_EQ(a.pending_kinks(), 0u);
+    EXPECT_EQ(b.pending_kinks(), 2u);
+    const auto sa = a.advance_through(kept.data(), kept.data() + kept.size(), 0.7);
+    const auto sb = b.advance_to(0.7);
+    for (int k = 0; k < 4; ++k)
+      EXPECT_EQ(sa[k], sb[k]) << (exact ? "exact" : "odeint") << " component " << k;
+    EXPECT_GT(a.steps(), 4u);
+    EXPECT_EQ(a.steps(), b.steps());
+    // The queued path itself against an independent reference: after the last kink y is the
+    // line from (0.4, y(0.4)) with slope -1.
+    EXPECT_DOUBLE_EQ(sa[3], a.y(0.4) - 1.0 * 0.3);
+  }
 }
 
 TEST(Agent, NonlinearClosedLoopMatchesAnIndependentRk4) {

@@ -7,12 +7,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -279,6 +281,51 @@ TEST(ThreadPool, FinishRethrowsTheFirstFailureByItemOrder) {
     EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), 100);  // the others still ran
     EXPECT_FALSE(pool.open());
     pool.parallel_for(3, [](std::size_t) {});  // usable afterwards
+  }
+}
+
+TEST(ThreadPool, PrologueRunsOnceBeforeEveryItem) {
+  // Each item reads what the prologue wrote (the Driver's grouped kinks); whichever thread
+  // takes the prologue up - a worker, or the caller in finish() - every item sees it done.
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    for (int job = 0; job < 200; ++job) {
+      const std::size_t count = static_cast<std::size_t>(1 + job % 7);
+      std::vector<int> table;  // filled by the prologue only
+      std::atomic<int> prologues{0};
+      std::vector<int> seen(count, -1);
+      pool.start(
+          [&] {
+            ++prologues;
+            table.assign(count, job);
+          },
+          count, [&](std::size_t i) { seen[i] = table.size() == count ? table[i] : -2; });
+      if (job % 2 == 1) std::this_thread::yield();  // sometimes a worker gets there first
+      pool.finish();
+      EXPECT_EQ(prologues.load(), 1) << threads << " threads, job " << job;
+      for (std::size_t i = 0; i < count; ++i)
+        ASSERT_EQ(seen[i], job) << threads << " threads, job " << job << ", item " << i;
+    }
+  }
+}
+
+TEST(ThreadPool, AFailedPrologueRunsNoItemAndIsRethrown) {
+  for (int threads : {1, 2}) {
+    ThreadPool pool(threads);
+    std::atomic<int> items{0};
+    pool.start([] { throw std::runtime_error("prologue"); }, 10, [&](std::size_t) { ++items; });
+    try {
+      pool.finish();
+      ADD_FAILURE() << "no exception on " << threads << " threads";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "prologue");
+    }
+    EXPECT_EQ(items.load(), 0);
+    EXPECT_FALSE(pool.open());
+    std::vector<int> hits(5, 0);  // usable afterwards, prologue and failure forgotten
+    pool.start([] {}, 5, [&](std::size_t i) { hits[i] = 1; });
+    pool.finish();
+    EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), 5);
   }
 }
 

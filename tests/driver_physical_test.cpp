@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
 #include <utility>
@@ -16,6 +17,15 @@
 #include "etopt/driver.hpp"
 #include "etopt/plant.hpp"
 #include "test_util.hpp"
+
+// Lowers the driver's id limit (instants, rounds and kink epochs restart after it), as in
+// driver_test.cpp.
+template <>
+struct etopt::detail::DriverTestAccess<etopt::Driver<etopt::FunctionPlant>> {
+  static void set_id_limit(etopt::Driver<etopt::FunctionPlant>& d, std::uint32_t limit) {
+    d.id_limit_ = limit;
+  }
+};
 
 namespace {
 
@@ -255,7 +265,8 @@ TEST(DriverPhysical, NonlinearPlantWithQuarticCostsConverges) {
 TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
   const auto r = etopt_test::random_instance(11);
   const Index N = r.n + r.m;
-  auto run = [&](int threads, std::size_t budget, std::size_t agent_budget = 1 << 16) {
+  auto run = [&](int threads, std::size_t budget, std::size_t agent_budget = 1 << 16,
+                 std::uint32_t id_limit = 0) {
     std::vector<Agent<FunctionPlant>> agents;
     for (Index i = 0; i < r.n; ++i)
       agents.emplace_back(
@@ -270,6 +281,8 @@ TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
     const auto tp = Trigger<double>::automatic(TriggerRule::decentralized, N,
                                                etopt::admissible_gamma(r.M_lo(), r.M_hi()), 0.1);
     Driver<FunctionPlant> d(r.problem(), r.graph, Trigger<double>(tp, N), agents, opt);
+    if (id_limit > 0)
+      etopt::detail::DriverTestAccess<Driver<FunctionPlant>>::set_id_limit(d, id_limit);
     Recorder rec;
     rec.keep_samples = true;
     d.run(2.0, 0.5, rec);
@@ -283,23 +296,27 @@ TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
   struct Case {
     int threads;
     std::size_t budget, agent_budget;
+    std::uint32_t id_limit;  ///< 3: the kink epoch restarts every 3 batches (0: not lowered)
   };
-  for (const auto& [threads, budget, agent_budget] : std::vector<Case>{{2, 1 << 16, 1 << 16},
-                                                                       {1, 5, 1 << 16},
-                                                                       {2, 5, 1 << 16},
-                                                                       {3, 5, 1 << 16},
-                                                                       {2, 1, 1 << 16},
-                                                                       {1, 1 << 16, 2},
-                                                                       {2, 1 << 16, 3},
-                                                                       {2, 4, 2}}) {
-    const auto other = run(threads, budget, agent_budget);
+  for (const auto& [threads, budget, agent_budget, id_limit] :
+       std::vector<Case>{{2, 1 << 16, 1 << 16, 0},
+                         {1, 5, 1 << 16, 0},
+                         {2, 5, 1 << 16, 0},
+                         {3, 5, 1 << 16, 0},
+                         {2, 1, 1 << 16, 0},
+                         {1, 1 << 16, 2, 0},
+                         {2, 1 << 16, 3, 0},
+                         {2, 4, 2, 0},
+                         {1, 5, 1 << 16, 3},
+                         {2, 4, 2, 3}}) {
+    const auto other = run(threads, budget, agent_budget, id_limit);
     ASSERT_EQ(other.broadcasts.size(), ref.broadcasts.size());
     ASSERT_EQ(other.samples.size(), ref.samples.size());
     for (std::size_t k = 0; k < ref.samples.size(); ++k)
       for (Index i = 0; i < r.n; ++i) {
         const auto &a = ref.samples[k][i], &b = other.samples[k][i];
         EXPECT_EQ(a.x, b.x) << threads << " threads, budget " << budget << ", agent budget "
-                            << agent_budget;
+                            << agent_budget << ", id limit " << id_limit;
         EXPECT_EQ(a.e_hat, b.e_hat);
         EXPECT_EQ(a.ebar_hat, b.ebar_hat);
         EXPECT_EQ(a.u, b.u);
@@ -333,8 +350,8 @@ TEST(DriverPhysical, ExactPathBatchesDoNotDependOnTheThreadCount) {
 }
 
 // On a dense problem every agent kinks at every instant; agent_kink_budget, not kink_budget,
-// then bounds each agent's queue (which would otherwise grow with the time between samples).
-// Watched from on_broadcast, where the queues belong to the optimisation thread.
+// then bounds each agent's logged kinks (which would otherwise grow with the time between
+// samples). Watched from on_broadcast, where the log belongs to the optimisation thread.
 TEST(DriverPhysical, AgentKinkBudgetBoundsEveryQueue) {
   struct Watch : Recorder {
     const Driver<LinearPlant>* d = nullptr;
@@ -342,7 +359,7 @@ TEST(DriverPhysical, AgentKinkBudgetBoundsEveryQueue) {
     void on_broadcast(const etopt::Broadcast& b) {
       Recorder::on_broadcast(b);
       for (Index i = 0; i < d->n(); ++i)
-        longest = std::max(longest, d->agent(i).pending_kinks());
+        longest = std::max(longest, d->pending_kinks(i));
     }
   };
   auto longest_queue = [](std::size_t agent_budget, int threads) {

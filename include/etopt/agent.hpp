@@ -140,9 +140,11 @@ class Agent {
       k.g = g;
     }
   }
-  /// set_rate() for a caller that knows this agent's physical layer is off (the driver when
-  /// the whole layer is): the line only, without reading physical() on the agent's second
-  /// cache line - one cold line less per rate change at n = 1e5.
+  /// set_rate() without queueing a kink: for a caller that knows this agent's physical layer
+  /// is off (the driver when the whole layer is), or that keeps the kinks {t, y(t), g} itself
+  /// and advances the plant by advance_through() (the driver's kink log). The line only,
+  /// without reading physical() on the agent's second cache line - one cold line less per
+  /// rate change at n = 1e5.
   void set_line_rate(double t, double g) { line_.set_rate(t, g); }
   /// Kinks queued for the physical layer.
   std::size_t pending_kinks() const noexcept { return pending_.size(); }
@@ -160,17 +162,6 @@ class Agent {
     out.clear();
     out.swap(pending_);
   }
-  /// True when the kink queue holds no memory (e.g. after take_kinks() into a queue without
-  /// any): the next kink would allocate.
-  bool kink_queue_unallocated() const noexcept { return pending_.capacity() == 0; }
-  /// Gives this agent's unallocated, empty kink queue the memory of q (left empty without
-  /// memory): recycles queues that a batch has drained instead of allocating new ones.
-  void adopt_kink_queue(KinkQueue& q) noexcept {
-    if (!pending_.empty() || pending_.capacity() != 0) return;
-    q.clear();
-    pending_.swap(q);
-  }
-
   // ---- physical layer -------------------------------------------------------------------
   /// Turns on the plant/observer simulation from time t0 (state as constructed).
   void enable_physical(const IntegratorSettings& settings, double t0 = 0.0) {
@@ -222,15 +213,8 @@ class Agent {
   /// the plant to t. Requires the physical layer on.
   const State& advance_through(KinkQueue& kinks, double t) {
     std::size_t k = 0;
-    for (; k < kinks.size() && kinks[k].t <= t; ++k) {
-      const Kink& kink = kinks[k];
-      step_to(kink.t);
-      py_ = kink.y;
-      pt_ = kink.t;
-      pg_ = kink.g;
-      state_[3] = py_;
-      if (!exact_) restart_stepper(kink.t);
-    }
+    for (; k < kinks.size() && kinks[k].t <= t; ++k)
+      apply_kink(kinks[k]);
     if (k == kinks.size()) {
       // A queue that grew past a few kinks (a burst) gives its memory back once drained, so
       // that n agents hold only the kinks really pending, not each one's largest burst.
@@ -241,6 +225,17 @@ class Agent {
     } else {
       kinks.erase(kinks.begin(), kinks.begin() + static_cast<std::ptrdiff_t>(k));
     }
+    step_to(t);
+    return state_;
+  }
+  /// advance_through() for kinks kept by the caller ([first, last): iterators to Kink, this
+  /// agent's, in order, none after t; e.g. the Driver's kink log, which records them instead
+  /// of set_rate()'s queue: set_line_rate() with the physical layer on, and {t, y(t), g}
+  /// logged): the same operations as advance_to() on the queued kinks.
+  template <class KinkIterator>
+  const State& advance_through(KinkIterator first, KinkIterator last, double t) {
+    for (; first != last; ++first)
+      apply_kink(*first);
     step_to(t);
     return state_;
   }
@@ -292,6 +287,15 @@ class Agent {
   /// chain of dependent operations on four states - is ~1.35x slower as a call (W2, bench/).
   ETOPT_FLATTEN void odeint_step() { stepper_->do_step(System{this}); }
 
+  /// Advances to a kink and continues from it with the new input line.
+  void apply_kink(const Kink& kink) {
+    step_to(kink.t);
+    py_ = kink.y;
+    pt_ = kink.t;
+    pg_ = kink.g;
+    state_[3] = py_;
+    if (!exact_) restart_stepper(kink.t);
+  }
   /// Advances state_ to t under the current input slope pg_ (no kink in between).
   void step_to(double t) {
     if (exact_) {

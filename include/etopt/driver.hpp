@@ -7,7 +7,8 @@
 //   is located by bisection (bracketed around the closed-form prediction, or by marching when
 //   no prediction is available) to DriverOptions::event_tol and kept in an indexed heap;
 // - the physical layer is n independent small ODEs (Agent): a broadcast that changes g_i is a
-//   kink of agent i's input; only that agent's stepper is stopped (dense output) and
+//   kink of agent i's input, logged and worked off in batches (on workers with
+//   DriverOptions::threads > 1): only that agent's stepper is stopped (dense output) and
 //   restarted. Agents that nothing touches are not stepped until a sample needs them.
 // A broadcast by agent j costs work proportional to the agents whose g it changes (the rows
 // of j and their members) - never O(n) unless a row has O(n) members. Residuals C_l y~ - d_l
@@ -73,13 +74,14 @@ struct DriverOptions {
   /// under the absolute / mixed rules). 0: automatic (max(1e4, 100 / min r_min, 4 / period));
   /// negative: no limit.
   double max_broadcast_rate = 0.0;
-  /// The physical layer on this many threads (same results for any value): the plants' queued
+  /// The physical layer on this many threads (same results for any value): the plants' logged
   /// kinks are worked off by threads - 1 workers while the optimisation layer goes on.
   int threads = 1;
-  std::size_t kink_budget = 1 << 16;  ///< queued plant kinks before a forced catch-up
-  /// Queued kinks of one agent before a forced catch-up: on dense problems, where every agent
-  /// kinks at every instant, this (not kink_budget) bounds the queues, which then stay in cache
-  /// and are recycled instead of growing between samples.
+  /// Logged plant kinks before a forced catch-up (values above 2^32 - 1 act as 2^32 - 1).
+  std::size_t kink_budget = 1 << 16;
+  /// Logged kinks of one agent before a forced catch-up: on dense problems, where every agent
+  /// kinks at every instant, this (not kink_budget) bounds the log between samples. Values
+  /// above 65535 act as 65535.
   std::size_t agent_kink_budget = 64;
 };
 
@@ -184,6 +186,8 @@ class Driver {
     if (static_cast<Index>(agents_.size()) != n)
       throw invalid_model("driver: " + std::to_string(agents_.size()) +
                           " agents given, expected n = " + std::to_string(n) + " (one per cost)");
+    if (static_cast<std::uint64_t>(n) > 0xffffffffu)  // the kink log's 32-bit agent ids
+      throw invalid_model("driver: n = " + std::to_string(n) + " agents, at most 2^32 - 1");
     if (graph_.size() != n)
       throw invalid_model("driver: graph has " + std::to_string(graph_.size()) +
                           " nodes, expected n = " + std::to_string(n));
@@ -254,6 +258,17 @@ class Driver {
     for (Index a = 0; a < n + m; ++a)
       hot_[static_cast<std::size_t>(a)].trigger = trigger_.local(a);
     sort_unique_ = detail::SweepSort(static_cast<std::size_t>(n + m));
+    batch_sort_ = detail::SweepSort(static_cast<std::size_t>(n));
+    batch_slot_.assign(static_cast<std::size_t>(n), 0);
+    agent_kink_budget_ = std::min<std::size_t>(options_.agent_kink_budget, 65535);
+    // A batch starts at kink_budget kinks, or when one of the n agents has agent_kink_budget
+    // (at most n (budget - 1) + 1 kinks); capped so that a huge budget reserves no memory.
+    // The log's positions and agents are 32-bit (batch_grouped_, LoggedKink).
+    kink_budget_ = std::min<std::size_t>(options_.kink_budget, std::uint32_t{0xffffffffu});
+    log_room_ = std::min(
+        {std::max<std::size_t>(kink_budget_, 1),
+         static_cast<std::size_t>(n) * (std::max<std::size_t>(agent_kink_budget_, 1) - 1) + 1,
+         std::size_t{1} << 20});
     traced_.resize(static_cast<std::size_t>(n));
     for (Index i = 0; i < n; ++i)
       traced_[static_cast<std::size_t>(i)] = i;
@@ -262,7 +277,7 @@ class Driver {
 
   /// The agents whose samples will be read at output times (default: all). Their physical
   /// layers are brought to each output time together, on DriverOptions::threads threads;
-  /// the others are advanced only when their queued kinks exceed the budget, or at the end.
+  /// the others are advanced only when their logged kinks exceed the budget, or at the end.
   void set_traced(std::vector<Index> agents) {
     for (Index i : agents)
       if (i < 0 || i >= n())
@@ -368,6 +383,12 @@ class Driver {
       s += a.rhs_evaluations();
     return s;
   }
+  /// Agent i's plant kinks logged since its physical layer was last advanced (a batch or a
+  /// catch-up works them off); at most DriverOptions::agent_kink_budget.
+  std::size_t pending_kinks(Index i) const {
+    const auto& h = hot_[static_cast<std::size_t>(i)];
+    return h.kink_epoch == kink_epoch_ ? h.kinks : 0;
+  }
   /// Agent i at time t >= every earlier query (advances its physical layer).
   AgentSample sample(Index i, double t) {
     auto& a = agents_[static_cast<std::size_t>(i)];
@@ -389,6 +410,10 @@ class Driver {
     s.y_tilde = a.tilde();
     if (options_.physical) {
       finish_batch();
+      if (!kink_log_.empty()) {  // (not after run()'s own catch-ups)
+        start_batch(t);
+        finish_batch();
+      }
       auto st = a.advance_to(t);
       s.x = st[0], s.e_hat = st[1], s.ebar_hat = st[2];
       s.u = a.control(st, t);
@@ -633,20 +658,20 @@ class Driver {
         ag.set_line_rate(t, r);
         return;
       }
-      if (ag.physical() && !spare_kinks_.empty() && ag.kink_queue_unallocated()) {
-        ag.adopt_kink_queue(spare_kinks_.back());
-        spare_kinks_.pop_back();
+      // Every agent's physical layer is on (initialise()): the kink goes to the driver's log,
+      // an append at its end, instead of the agent's own queue (a cold heap block per kink at
+      // n = 1e5); the batches group the log by agent on a worker (group_batch()).
+      ag.set_line_rate(t, r);
+      auto& h = hot_[static_cast<std::size_t>(a)];
+      if (h.kink_epoch != kink_epoch_) {
+        h.kink_epoch = kink_epoch_;
+        h.kinks = 0;
+        phys_dirty_.push_back(a);
       }
-      ag.set_rate(t, r);
-      if (ag.physical()) {
-        if (!hot_[static_cast<std::size_t>(a)].phys_dirty) {
-          hot_[static_cast<std::size_t>(a)].phys_dirty = 1;
-          phys_dirty_.push_back(a);
-        }
-        if (++pending_total_ >= options_.kink_budget ||
-            ag.pending_kinks() >= options_.agent_kink_budget)
-          start_batch(t);
-      }
+      ++h.kinks;
+      if (kink_log_.capacity() == 0) kink_log_.reserve(log_room_);
+      kink_log_.push_back(LoggedKink{{t, ag.y(t), r}, static_cast<std::uint32_t>(a)});
+      if (kink_log_.size() >= kink_budget_ || h.kinks >= agent_kink_budget_) start_batch(t);
     } else {
       auto& v = virt_[static_cast<std::size_t>(a - n())];
       if (v.rate() != r) v.set_rate(t, r);
@@ -746,70 +771,82 @@ class Driver {
       all[static_cast<std::size_t>(i)] = i;
     return all;
   }
-  /// Brings the physical layer of `agents` and of every agent with queued kinks to t, in
+  /// Brings the physical layer of `agents` and of every agent with logged kinks to t, in
   /// parallel (each agent is independent: results do not depend on the thread count).
   void catch_up(double t, const std::vector<Index>& agents) {
     if (!options_.physical || trigger_.rule() == TriggerRule::continuous) return;
     finish_batch();
-    take_dirty(work_);
-    work_.insert(work_.end(), agents.begin(), agents.end());
-    sort_unique_(work_);
-    pool_->parallel_for(work_.size(), [&](std::size_t k) {
-      agents_[static_cast<std::size_t>(work_[k])].advance_to(t);
-    });
+    // One batch for both: `agents` join the agents with logged kinks (with none of their own).
+    for (Index a : agents) {
+      auto& h = hot_[static_cast<std::size_t>(a)];
+      if (h.kink_epoch != kink_epoch_) {
+        h.kink_epoch = kink_epoch_;
+        h.kinks = 0;
+        phys_dirty_.push_back(a);
+      }
+    }
+    if (phys_dirty_.empty()) return;
+    start_batch(t);
+    finish_batch();
   }
 
-  /// Replaces `out` by the agents with kinks queued since the last catch-up or batch, and
-  /// starts a new count.
-  void take_dirty(std::vector<Index>& out) {
-    out.assign(phys_dirty_.begin(), phys_dirty_.end());
-    for (Index i : phys_dirty_)
-      hot_[static_cast<std::size_t>(i)].phys_dirty = 0;
-    phys_dirty_.clear();
-    pending_total_ = 0;
-  }
-  /// The kink budget is spent: every agent with queued kinks hands them to a batch that
-  /// brings its plant to t, run by the pool's workers while this thread goes on with the
-  /// optimisation layer (which never reads the plants). Without workers the batch runs here
-  /// and now. Either way its failures surface at the next catch-up of any kind (finish_batch),
-  /// so outputs, failures included, do not depend on the thread count.
+  /// The kink budget is spent (or a catch-up needs the plants): the log and its agents go to
+  /// a batch that brings their plants to t, run by the pool's workers while this thread goes
+  /// on with the optimisation layer (which never reads the plants). This thread only swaps
+  /// two lists with the batch's; a worker groups the log by agent (group_batch(), the batch's
+  /// prologue), then each agent's kinks are worked off in order. Without workers the batch
+  /// runs here and now. Either way its failures surface at the next catch-up of any kind
+  /// (finish_batch), so outputs, failures included, do not depend on the thread count.
   void start_batch(double t) {
     finish_batch();
-    take_dirty(batch_agents_);
-    sort_unique_(batch_agents_);  // memory order: fewer cache misses
-    if (batch_kinks_.size() < batch_agents_.size()) batch_kinks_.resize(batch_agents_.size());
-    // The previous batch drained its queues (keeping a few kinks' memory each): they become
-    // spares that agents adopt at their next kink, so that in steady state neither thread
-    // allocates or frees, and the agents handed over hold no queue memory until they kink again
-    // (memory stays bounded by the pending kinks plus one batch).
-    // The kink buffers' addresses are noted here, before the batch starts (see the prefetch).
-    batch_kink_data_.resize(batch_agents_.size());
-    for (std::size_t k = 0; k < batch_agents_.size(); ++k) {
-      auto& slot = batch_kinks_[k];
-      if (slot.capacity() != 0) spare_kinks_.push_back(std::move(slot));
-      agents_[static_cast<std::size_t>(batch_agents_[k])].take_kinks(slot);
-      batch_kink_data_[k] = slot.data();
-    }
+    batch_log_.clear();  // grouped by the previous batch; both logs keep their memory
+    kink_log_.swap(batch_log_);
+    // Room for a whole batch at once: growing by doubling copied the log and touched twice
+    // its pages (W4 n = 1e3, odeint: ~8 % of a 0.12 s run in memmove and page faults).
+    if (kink_log_.capacity() < log_room_) kink_log_.reserve(log_room_);
+    batch_agents_.clear();
+    phys_dirty_.swap(batch_agents_);
+    next_id(kink_epoch_, [](auto& h) { h.kink_epoch = 0; });  // a new count for every agent
     batch_t_ = t;
-    pool_->start(batch_agents_.size(), [this](std::size_t k) {
-      // The batch walks agents in memory order, but each one's propagator or stepper is a heap
-      // block of its own: at n = 1e5 a DRAM miss unless asked for ahead (the agent's own lines
-      // 8 items ahead, the blocks it points to 4 ahead, once those lines are in). Only fields
-      // that no thread writes during a batch are read here (exact_, the boxes' pointers), and
-      // the kink buffers' noted addresses: item k + 4's queue may be being drained by another
-      // thread, so its header is not read.
-      const std::size_t count = batch_agents_.size();
-      if (k + 8 < count)
-        agents_[static_cast<std::size_t>(batch_agents_[k + 8])].prefetch_physical();
-      if (k + 4 < count) {
-        agents_[static_cast<std::size_t>(batch_agents_[k + 4])].prefetch_boxed();
-        detail::prefetch_lines(batch_kink_data_[k + 4], 1);
-      }
-      auto& kinks = batch_kinks_[k];
-      // advance_through leaves the queue empty with at most a few kinks' memory (a spare at
-      // the next start_batch()).
-      agents_[static_cast<std::size_t>(batch_agents_[k])].advance_through(kinks, batch_t_);
-    });
+    pool_->start([this] { group_batch(); }, batch_agents_.size(),
+                 [this](std::size_t k) {
+                   // The batch walks agents in memory order, but each one's propagator or stepper
+                   // is a heap block of its own: at n = 1e5 a DRAM miss unless asked for ahead (the
+                   // agent's own lines 8 items ahead, the blocks it points to 4 ahead, once those
+                   // lines are in). Only fields that no thread writes during a batch are read here
+                   // (exact_, the boxes' pointers).
+                   const std::size_t count = batch_agents_.size();
+                   if (k + 8 < count)
+                     agents_[static_cast<std::size_t>(batch_agents_[k + 8])].prefetch_physical();
+                   if (k + 4 < count)
+                     agents_[static_cast<std::size_t>(batch_agents_[k + 4])].prefetch_boxed();
+                   const std::uint32_t* at = batch_grouped_.data();
+                   agents_[static_cast<std::size_t>(batch_agents_[k])].advance_through(
+                       LogIterator{batch_log_.data(), at + batch_offsets_[k]},
+                       LogIterator{batch_log_.data(), at + batch_offsets_[k + 1]}, batch_t_);
+                 });
+  }
+  /// The batch's prologue (on a worker, or here without workers): its agents in memory order
+  /// (fewer cache misses), and the positions of the log's kinks grouped by agent in that
+  /// order, each agent's in log order - the order of their times. (Positions, 4 bytes, not
+  /// copies of the 24-byte kinks: on dense problems, where a batch holds 64 kinks of every
+  /// agent, the copies were megabytes of fresh pages per run.) Touches only the batch's own
+  /// lists.
+  void group_batch() {
+    batch_sort_(batch_agents_);  // no repeats: an agent enters the dirty list once per batch
+    const std::size_t d = batch_agents_.size();
+    for (std::size_t k = 0; k < d; ++k)
+      batch_slot_[static_cast<std::size_t>(batch_agents_[k])] = static_cast<std::uint32_t>(k);
+    batch_offsets_.assign(d + 1, 0);
+    for (const auto& e : batch_log_)
+      ++batch_offsets_[batch_slot_[e.agent] + 1];
+    for (std::size_t k = 0; k < d; ++k)
+      batch_offsets_[k + 1] += batch_offsets_[k];
+    batch_cursor_.assign(batch_offsets_.begin(), batch_offsets_.end() - 1);
+    batch_grouped_.resize(batch_log_.size());
+    for (std::size_t p = 0; p < batch_log_.size(); ++p)
+      batch_grouped_[batch_cursor_[batch_slot_[batch_log_[p].agent]]++] =
+          static_cast<std::uint32_t>(p);
   }
   /// Waits for the batch of start_batch() (if any) and rethrows its first failure.
   void finish_batch() { pool_->finish(); }
@@ -1501,8 +1538,10 @@ class Driver {
       } row;  ///< constraint (virtual agent)
     } kind = {{0.0, 0.0}};
     BroadcastCause cause = BroadcastCause::threshold;
-    std::uint8_t active = 1;      ///< agent_active_ / row_active_ (sync_active())
-    std::uint8_t phys_dirty = 0;  ///< a real agent in phys_dirty_
+    std::uint8_t active = 1;  ///< agent_active_ / row_active_ (sync_active())
+    std::uint16_t kinks = 0;  ///< a real agent's logged kinks since kink_epoch (if current)
+    /// kink_epoch_ when the agent entered phys_dirty_ (with its first kink since a batch)
+    std::uint32_t kink_epoch = 0;
   };
   static_assert(sizeof(Hot) == 64, "one cache line per agent");
   std::vector<Hot> hot_;
@@ -1520,13 +1559,39 @@ class Driver {
   double rate_limit_ = -1.0;
 
   std::unique_ptr<detail::ThreadPool> pool_;
-  std::vector<Index> traced_, phys_dirty_, work_;
-  std::vector<Index> batch_agents_;                         ///< the batch of start_batch()
-  std::vector<typename AgentType::KinkQueue> batch_kinks_;  ///< their kinks, by batch position
-  std::vector<const void*> batch_kink_data_;  ///< their kink buffers' addresses (prefetch)
-  std::vector<typename AgentType::KinkQueue> spare_kinks_;  ///< drained queues, for adoption
+  std::vector<Index> traced_;
+  /// The physical layer's kinks since the last batch, in the order they happened (set_rate()),
+  /// and the agents they belong to (each once: hot_'s kink_epoch).
+  struct LoggedKink {
+    typename AgentType::Kink kink;
+    std::uint32_t agent;
+  };
+  std::vector<LoggedKink> kink_log_;
+  std::vector<Index> phys_dirty_;
+  std::uint32_t kink_epoch_ = 1;
+  std::size_t kink_budget_ = 1 << 16;   ///< options_.kink_budget, at most 2^32 - 1
+  std::size_t agent_kink_budget_ = 64;  ///< options_.agent_kink_budget, at most 65535
+  // The batch of start_batch(): written by this thread before it starts and by its prologue
+  // (group_batch()), read by its items; this thread touches none of them while it runs.
+  std::vector<LoggedKink> batch_log_;
+  std::vector<Index> batch_agents_;
+  std::vector<std::uint32_t> batch_grouped_;  ///< positions in batch_log_, by agent
+  std::size_t log_room_ = 0;  ///< the logs' reserve: the most kinks one batch can hold
+  /// Iterates over the kinks at a list of log positions (Agent::advance_through).
+  struct LogIterator {
+    const LoggedKink* log;
+    const std::uint32_t* at;
+    const typename AgentType::Kink& operator*() const { return log[*at].kink; }
+    LogIterator& operator++() {
+      ++at;
+      return *this;
+    }
+    bool operator!=(const LogIterator& o) const { return at != o.at; }
+  };
+  std::vector<std::size_t> batch_offsets_, batch_cursor_;  ///< k's kinks: [offsets[k], [k + 1])
+  std::vector<std::uint32_t> batch_slot_;                  ///< agent -> its batch position
+  detail::SweepSort batch_sort_;
   double batch_t_ = 0.0;
-  std::size_t pending_total_ = 0;
   std::optional<KktSolution> optimum_;
 };
 

@@ -1,8 +1,10 @@
 // etopt/detail/thread_pool.hpp - a small persistent pool for parallel_for over independent
 // items (the physical layer's agents), also as start() ... finish() so that the calling thread
-// can go on with other work while the workers run the items. Results do not depend on the thread
-// count: each item is processed by exactly one thread, items share nothing, and the first failure
-// by item order is the one rethrown.
+// can go on with other work while the workers run the items, optionally after a prologue that
+// one thread runs before any item (the Driver's batches group their kinks by agent there, off
+// the calling thread). Results do not depend on the thread count: the prologue runs once, each
+// item is processed by exactly one thread, items share nothing, and the first failure (the
+// prologue's, else by item order) is the one rethrown.
 #pragma once
 
 #include <atomic>
@@ -46,10 +48,27 @@ class ThreadPool {
   /// workers, runs them here and now. Failures are kept for finish(). The previous job must
   /// be finished.
   void start(std::size_t count, std::function<void(std::size_t)> fn) {
+    start(nullptr, count, std::move(fn));
+  }
+
+  /// start() whose items wait for prologue(), run once by the first thread to take up the job
+  /// (a worker, or the calling thread in finish() if it gets there first). If the prologue
+  /// throws, no item runs and finish() rethrows its failure.
+  void start(std::function<void()> prologue, std::size_t count,
+             std::function<void(std::size_t)> fn) {
     errors_.assign(count, nullptr);
+    prologue_error_ = nullptr;
     open_ = true;
     if (count == 0) return;
     if (workers_.empty()) {
+      if (prologue) {
+        try {
+          prologue();
+        } catch (...) {
+          prologue_error_ = std::current_exception();
+          return;
+        }
+      }
       for (std::size_t i = 0; i < count; ++i) {
         try {
           fn(i);
@@ -62,6 +81,8 @@ class ThreadPool {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       fn_ = std::move(fn);
+      prologue_ = std::move(prologue);
+      prologue_state_ = prologue_ ? kPending : kDone;
       count_ = count;
       next_.store(0);
       busy_ = workers_.size();
@@ -80,8 +101,10 @@ class ThreadPool {
       std::unique_lock<std::mutex> lock(mutex_);
       done_.wait(lock, [this] { return busy_ == 0; });
       fn_ = nullptr;
+      prologue_ = nullptr;
       count_ = 0;
     }
+    if (prologue_error_) std::rethrow_exception(prologue_error_);
     for (auto& e : errors_)
       if (e) std::rethrow_exception(e);
   }
@@ -90,7 +113,31 @@ class ThreadPool {
   bool open() const noexcept { return open_; }
 
  private:
+  /// Runs the job's prologue if no thread has taken it up yet, else waits until it is done.
+  /// False if it failed (then no item may run).
+  bool prologue_ready() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (prologue_state_ == kPending) {
+      prologue_state_ = kRunning;
+      lock.unlock();
+      std::exception_ptr error;
+      try {
+        prologue_();
+      } catch (...) {
+        error = std::current_exception();
+      }
+      lock.lock();
+      prologue_error_ = error;
+      prologue_state_ = kDone;
+      lock.unlock();
+      prologue_done_.notify_all();
+      return !error;
+    }
+    prologue_done_.wait(lock, [this] { return prologue_state_ == kDone; });
+    return !prologue_error_;
+  }
   void run_items() {
+    if (!prologue_ready()) return;
     for (;;) {
       const std::size_t i = next_.fetch_add(1);
       if (i >= count_) return;
@@ -121,8 +168,12 @@ class ThreadPool {
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;
-  std::condition_variable wake_, done_;
+  std::condition_variable wake_, done_, prologue_done_;
   std::function<void(std::size_t)> fn_;
+  std::function<void()> prologue_;
+  enum PrologueState { kPending, kRunning, kDone };
+  PrologueState prologue_state_ = kDone;  ///< guarded by mutex_
+  std::exception_ptr prologue_error_;     ///< written under mutex_ while a job is open
   std::size_t count_ = 0;
   std::atomic<std::size_t> next_{0};
   std::size_t busy_ = 0;
