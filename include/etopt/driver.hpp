@@ -263,7 +263,7 @@ class Driver {
     agent_kink_budget_ = std::min<std::size_t>(options_.agent_kink_budget, 65535);
     // A batch starts at kink_budget kinks, or when one of the n agents has agent_kink_budget
     // (at most n (budget - 1) + 1 kinks); capped so that a huge budget reserves no memory.
-    // The log's positions and agents are 32-bit (batch_grouped_, LoggedKink).
+    // The log's agents are 32-bit (LoggedKink), its length a uint32 count (hot_ kinks: 16-bit).
     kink_budget_ = std::min<std::size_t>(options_.kink_budget, std::uint32_t{0xffffffffu});
     log_room_ = std::min(
         {std::max<std::size_t>(kink_budget_, 1),
@@ -820,18 +820,14 @@ class Driver {
                      agents_[static_cast<std::size_t>(batch_agents_[k + 8])].prefetch_physical();
                    if (k + 4 < count)
                      agents_[static_cast<std::size_t>(batch_agents_[k + 4])].prefetch_boxed();
-                   const std::uint32_t* at = batch_grouped_.data();
+                   const auto* kinks = batch_grouped_.get();
                    agents_[static_cast<std::size_t>(batch_agents_[k])].advance_through(
-                       LogIterator{batch_log_.data(), at + batch_offsets_[k]},
-                       LogIterator{batch_log_.data(), at + batch_offsets_[k + 1]}, batch_t_);
+                       kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1], batch_t_);
                  });
   }
   /// The batch's prologue (on a worker, or here without workers): its agents in memory order
-  /// (fewer cache misses), and the positions of the log's kinks grouped by agent in that
-  /// order, each agent's in log order - the order of their times. (Positions, 4 bytes, not
-  /// copies of the 24-byte kinks: on dense problems, where a batch holds 64 kinks of every
-  /// agent, the copies were megabytes of fresh pages per run.) Touches only the batch's own
-  /// lists.
+  /// (fewer cache misses), and the log's kinks grouped by agent in that order, each agent's
+  /// in log order - the order of their times. Touches only the batch's own lists.
   void group_batch() {
     batch_sort_(batch_agents_);  // no repeats: an agent enters the dirty list once per batch
     const std::size_t d = batch_agents_.size();
@@ -843,10 +839,12 @@ class Driver {
     for (std::size_t k = 0; k < d; ++k)
       batch_offsets_[k + 1] += batch_offsets_[k];
     batch_cursor_.assign(batch_offsets_.begin(), batch_offsets_.end() - 1);
-    batch_grouped_.resize(batch_log_.size());
-    for (std::size_t p = 0; p < batch_log_.size(); ++p)
-      batch_grouped_[batch_cursor_[batch_slot_[batch_log_[p].agent]]++] =
-          static_cast<std::uint32_t>(p);
+    if (batch_log_.size() > grouped_room_) {  // not value-initialised: every slot is written
+      batch_grouped_.reset(new typename AgentType::Kink[batch_log_.size()]);
+      grouped_room_ = batch_log_.size();
+    }
+    for (const auto& e : batch_log_)
+      batch_grouped_[batch_cursor_[batch_slot_[e.agent]]++] = e.kink;
   }
   /// Waits for the batch of start_batch() (if any) and rethrows its first failure.
   void finish_batch() { pool_->finish(); }
@@ -1575,19 +1573,12 @@ class Driver {
   // (group_batch()), read by its items; this thread touches none of them while it runs.
   std::vector<LoggedKink> batch_log_;
   std::vector<Index> batch_agents_;
-  std::vector<std::uint32_t> batch_grouped_;  ///< positions in batch_log_, by agent
-  std::size_t log_room_ = 0;  ///< the logs' reserve: the most kinks one batch can hold
-  /// Iterates over the kinks at a list of log positions (Agent::advance_through).
-  struct LogIterator {
-    const LoggedKink* log;
-    const std::uint32_t* at;
-    const typename AgentType::Kink& operator*() const { return log[*at].kink; }
-    LogIterator& operator++() {
-      ++at;
-      return *this;
-    }
-    bool operator!=(const LogIterator& o) const { return at != o.at; }
-  };
+  /// batch_log_'s kinks by agent (copies: each agent's are then read in order, where positions
+  /// into the log read a line per kink on dense problems - W4 n = 1e3, exact: 1.6x slower)
+  std::unique_ptr<typename AgentType::Kink[]> batch_grouped_;
+  std::size_t grouped_room_ = 0;  ///< batch_grouped_'s length
+  std::size_t log_room_ = 0;      ///< the logs' reserve: the most kinks one batch can hold
+
   std::vector<std::size_t> batch_offsets_, batch_cursor_;  ///< k's kinks: [offsets[k], [k + 1])
   std::vector<std::uint32_t> batch_slot_;                  ///< agent -> its batch position
   detail::SweepSort batch_sort_;
