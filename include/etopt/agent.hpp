@@ -234,10 +234,16 @@ class Agent {
   /// logged): the same operations as advance_to() on the queued kinks.
   template <class KinkIterator>
   const State& advance_through(KinkIterator first, KinkIterator last, double t) {
-    for (; first != last; ++first)
-      apply_kink(*first);
+    apply_kinks(first, last);
     step_to(t);
     return state_;
+  }
+  /// advance_through() without the last advance: the plant is left at the last kink (for a
+  /// caller that hands an agent its kinks in several pieces, then advances it to t).
+  template <class KinkIterator>
+  void apply_kinks(KinkIterator first, KinkIterator last) {
+    for (; first != last; ++first)
+      apply_kink(*first);
   }
 
   /// Cache hints for a loop that advances many agents in turn (Driver's batches): the physical

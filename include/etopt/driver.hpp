@@ -808,6 +808,18 @@ class Driver {
     phys_dirty_.swap(batch_agents_);
     next_id(kink_epoch_, [](auto& h) { h.kink_epoch = 0; });  // a new count for every agent
     batch_t_ = t;
+    // Dense batches (8 or more kinks per agent: every agent kinks at every instant) are worked
+    // off in log order, by parts of the agents, without grouping: their log is read P times
+    // but no grouped copy is written (on this VM a fresh page costs more than the grouping
+    // saves: W4 n = 1e3); sparse ones are grouped, so that each agent is visited once.
+    batch_in_log_order_ = batch_log_.size() >= 8 * batch_agents_.size();
+    if (batch_in_log_order_) {
+      batch_parts_ = std::min<std::size_t>(batch_agents_.size(),
+                                           4 * static_cast<std::size_t>(pool_->threads()));
+      pool_->start([this] { batch_sort_(batch_agents_); }, batch_parts_,
+                   [this](std::size_t r) { run_batch_part(r); });
+      return;
+    }
     pool_->start([this] { group_batch(); }, batch_agents_.size(),
                  [this](std::size_t k) {
                    // The batch walks agents in memory order, but each one's propagator or stepper
@@ -824,6 +836,21 @@ class Driver {
                    agents_[static_cast<std::size_t>(batch_agents_[k])].advance_through(
                        kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1], batch_t_);
                  });
+  }
+  /// Part r of a dense batch: the kinks of agents [n r / P, n (r + 1) / P) in log order, then
+  /// those of the batch's agents to batch_t_ - per agent the operations of a grouped batch.
+  void run_batch_part(std::size_t r) {
+    const auto parts = static_cast<Index>(batch_parts_), rr = static_cast<Index>(r);
+    const auto lo = static_cast<std::uint32_t>(n() * rr / parts);
+    const auto hi = static_cast<std::uint32_t>(n() * (rr + 1) / parts);
+    for (const auto& e : batch_log_)
+      if (e.agent - lo < hi - lo) agents_[e.agent].apply_kinks(&e.kink, &e.kink + 1);
+    const auto first = std::lower_bound(batch_agents_.begin(), batch_agents_.end(), Index{lo});
+    const auto last = std::lower_bound(first, batch_agents_.end(), Index{hi});
+    for (auto it = first; it != last; ++it)
+      agents_[static_cast<std::size_t>(*it)].advance_through(
+          static_cast<const typename AgentType::Kink*>(nullptr),
+          static_cast<const typename AgentType::Kink*>(nullptr), batch_t_);
   }
   /// The batch's prologue (on a worker, or here without workers): its agents in memory order
   /// (fewer cache misses), and the log's kinks grouped by agent in that order, each agent's
@@ -1583,6 +1610,8 @@ class Driver {
   std::vector<std::uint32_t> batch_slot_;                  ///< agent -> its batch position
   detail::SweepSort batch_sort_;
   double batch_t_ = 0.0;
+  bool batch_in_log_order_ = false;  ///< a dense batch (run_batch_part())
+  std::size_t batch_parts_ = 1;
   std::optional<KktSolution> optimum_;
 };
 
