@@ -814,8 +814,10 @@ class Driver {
     // saves: W4 n = 1e3); sparse ones are grouped, so that each agent is visited once.
     batch_in_log_order_ = batch_log_.size() >= 8 * batch_agents_.size();
     if (batch_in_log_order_) {
-      batch_parts_ = std::min<std::size_t>(batch_agents_.size(),
-                                           4 * static_cast<std::size_t>(pool_->threads()));
+      // One part per thread would leave a thread idle while another finishes; four balance.
+      // Without workers, one part: one pass over the log.
+      const auto threads = static_cast<std::size_t>(pool_->threads());
+      batch_parts_ = threads == 1 ? 1 : std::min<std::size_t>(batch_agents_.size(), 4 * threads);
       pool_->start([this] { batch_sort_(batch_agents_); }, batch_parts_,
                    [this](std::size_t r) { run_batch_part(r); });
       return;
