@@ -812,8 +812,7 @@ class Driver {
     // off in log order, by parts of the agents, without grouping: their log is read P times
     // but no grouped copy is written (on this VM a fresh page costs more than the grouping
     // saves: W4 n = 1e3); sparse ones are grouped, so that each agent is visited once.
-    batch_in_log_order_ = batch_log_.size() >= 8 * batch_agents_.size();
-    if (batch_in_log_order_) {
+    if (batch_log_.size() >= 8 * batch_agents_.size()) {
       // One part per thread would leave a thread idle while another finishes; four balance.
       // Without workers, one part: one pass over the log.
       const auto threads = static_cast<std::size_t>(pool_->threads());
@@ -823,21 +822,20 @@ class Driver {
       return;
     }
     pool_->start([this] { group_batch(); }, batch_agents_.size(),
-                 [this](std::size_t k) {
-                   // The batch walks agents in memory order, but each one's propagator or stepper
-                   // is a heap block of its own: at n = 1e5 a DRAM miss unless asked for ahead (the
-                   // agent's own lines 8 items ahead, the blocks it points to 4 ahead, once those
-                   // lines are in). Only fields that no thread writes during a batch are read here
-                   // (exact_, the boxes' pointers).
-                   const std::size_t count = batch_agents_.size();
-                   if (k + 8 < count)
-                     agents_[static_cast<std::size_t>(batch_agents_[k + 8])].prefetch_physical();
-                   if (k + 4 < count)
-                     agents_[static_cast<std::size_t>(batch_agents_[k + 4])].prefetch_boxed();
-                   const auto* kinks = batch_grouped_.get();
-                   agents_[static_cast<std::size_t>(batch_agents_[k])].advance_through(
-                       kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1], batch_t_);
-                 });
+                 [this](std::size_t k) { run_batch_agent(k); });
+  }
+  /// Item k of a sparse batch: agent batch_agents_[k] through its grouped kinks to batch_t_.
+  void run_batch_agent(std::size_t k) {
+    // The batch walks agents in memory order, but each one's propagator or stepper is a heap
+    // block of its own: at n = 1e5 a DRAM miss unless asked for ahead (the agent's own lines
+    // 8 items ahead, the blocks it points to 4 ahead, once those lines are in). Only fields
+    // that no thread writes during a batch are read here (exact_, the boxes' pointers).
+    const std::size_t count = batch_agents_.size();
+    if (k + 8 < count) agents_[static_cast<std::size_t>(batch_agents_[k + 8])].prefetch_physical();
+    if (k + 4 < count) agents_[static_cast<std::size_t>(batch_agents_[k + 4])].prefetch_boxed();
+    const auto* kinks = batch_grouped_.get();
+    agents_[static_cast<std::size_t>(batch_agents_[k])].advance_through(
+        kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1], batch_t_);
   }
   /// Part r of a dense batch: the kinks of agents [n r / P, n (r + 1) / P) in log order, then
   /// those of the batch's agents to batch_t_ - per agent the operations of a grouped batch.
@@ -1612,8 +1610,7 @@ class Driver {
   std::vector<std::uint32_t> batch_slot_;                  ///< agent -> its batch position
   detail::SweepSort batch_sort_;
   double batch_t_ = 0.0;
-  bool batch_in_log_order_ = false;  ///< a dense batch (run_batch_part())
-  std::size_t batch_parts_ = 1;
+  std::size_t batch_parts_ = 1;  ///< a dense batch's parts (run_batch_part())
   std::optional<KktSolution> optimum_;
 };
 
