@@ -13,6 +13,7 @@
 #include <limits>
 #include <string>
 #include <unsupported/Eigen/MatrixFunctions>
+#include <utility>
 #include <vector>
 
 #include "etopt/plant.hpp"
@@ -232,16 +233,22 @@ TEST(Agent, AnsweringTheSameTimeTwiceDoesNotStepAgain) {
     EXPECT_EQ(s1[k], s2[k]);
 }
 
+/// Two copies of one agent with the physical layer on (exact: the closed-form path).
+std::pair<Agent<LinearPlant>, Agent<LinearPlant>> physical_twins(bool exact) {
+  IntegratorSettings s;
+  s.exact_linear = exact;
+  Agent<LinearPlant> a("x", LinearPlant(-2.0, 1.5, 0.3, -0.1), observer(0.05), 0.2);
+  Agent<LinearPlant> b = a;
+  a.enable_physical(s, 0.0);
+  b.enable_physical(s, 0.0);
+  return {std::move(a), std::move(b)};
+}
+
 TEST(Agent, TakenKinksAdvancedElsewhereGiveTheSameStateAsAdvanceTo) {
   // take_kinks() + advance_through() (the Driver's batches) against advance_to() on a twin,
   // on both paths; set_rate() after take_kinks() queues on the agent, not in the taken queue.
   for (bool exact : {true, false}) {
-    IntegratorSettings s;
-    s.exact_linear = exact;
-    Agent<LinearPlant> a("x", LinearPlant(-2.0, 1.5, 0.3, -0.1), observer(0.05), 0.2);
-    Agent<LinearPlant> b = a;
-    a.enable_physical(s, 0.0);
-    b.enable_physical(s, 0.0);
+    auto [a, b] = physical_twins(exact);
     const double rates[] = {1.0, -0.5, 0.25, 2.0, -1.0};
     for (int k = 0; k < 3; ++k) {
       a.set_rate(0.1 * k, rates[k]);
@@ -271,12 +278,7 @@ TEST(Agent, KinksKeptByTheCallerGiveTheSameStateAsQueuedOnes) {
   // hands them to advance_through(first, last, t) - the same state, bit for bit, as set_rate()
   // + advance_to() on a twin, on both paths, with two kinks at one instant among them.
   for (bool exact : {true, false}) {
-    IntegratorSettings s;
-    s.exact_linear = exact;
-    Agent<LinearPlant> a("x", LinearPlant(-2.0, 1.5, 0.3, -0.1), observer(0.05), 0.2);
-    Agent<LinearPlant> b = a;
-    a.enable_physical(s, 0.0);
-    b.enable_physical(s, 0.0);
+    auto [a, b] = physical_twins(exact);
     const double times[] = {0.0, 0.1, 0.1, 0.25, 0.4};
     const double rates[] = {1.0, -0.5, 0.75, 2.0, -1.0};
     std::vector<Agent<LinearPlant>::Kink> kept;
