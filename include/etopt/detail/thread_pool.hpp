@@ -60,24 +60,6 @@ class ThreadPool {
     prologue_error_ = nullptr;
     open_ = true;
     if (count == 0) return;
-    if (workers_.empty()) {
-      if (prologue) {
-        try {
-          prologue();
-        } catch (...) {
-          prologue_error_ = std::current_exception();
-          return;
-        }
-      }
-      for (std::size_t i = 0; i < count; ++i) {
-        try {
-          fn(i);
-        } catch (...) {
-          errors_[i] = std::current_exception();
-        }
-      }
-      return;
-    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
       fn_ = std::move(fn);
@@ -88,6 +70,10 @@ class ThreadPool {
       busy_ = workers_.size();
       ++generation_;
     }
+    if (workers_.empty()) {  // here and now
+      run_items();
+      return;
+    }
     wake_.notify_all();
   }
 
@@ -96,8 +82,8 @@ class ThreadPool {
   void finish() {
     if (!open_) return;
     open_ = false;
-    if (!workers_.empty() && count_ > 0) {
-      run_items();
+    if (count_ > 0) {
+      run_items();  // (without workers: nothing left)
       std::unique_lock<std::mutex> lock(mutex_);
       done_.wait(lock, [this] { return busy_ == 0; });
       fn_ = nullptr;
