@@ -662,14 +662,8 @@ class Driver {
       // an append at its end, instead of the agent's own queue (a cold heap block per kink at
       // n = 1e5); the batches group the log by agent on a worker (group_batch()).
       ag.set_line_rate(t, r);
-      auto& h = hot_[static_cast<std::size_t>(a)];
-      if (h.kink_epoch != kink_epoch_) {
-        h.kink_epoch = kink_epoch_;
-        h.kinks = 0;
-        phys_dirty_.push_back(a);
-      }
+      auto& h = join_batch(a);
       ++h.kinks;
-      if (kink_log_.capacity() == 0) kink_log_.reserve(log_room_);
       kink_log_.push_back(LoggedKink{{t, ag.y(t), r}, static_cast<std::uint32_t>(a)});
       if (kink_log_.size() >= kink_budget_ || h.kinks >= agent_kink_budget_) start_batch(t);
     } else {
@@ -777,19 +771,24 @@ class Driver {
     if (!options_.physical || trigger_.rule() == TriggerRule::continuous) return;
     finish_batch();
     // One batch for both: `agents` join the agents with logged kinks (with none of their own).
-    for (Index a : agents) {
-      auto& h = hot_[static_cast<std::size_t>(a)];
-      if (h.kink_epoch != kink_epoch_) {
-        h.kink_epoch = kink_epoch_;
-        h.kinks = 0;
-        phys_dirty_.push_back(a);
-      }
-    }
+    for (Index a : agents)
+      join_batch(a);
     if (phys_dirty_.empty()) return;
     start_batch(t);
     finish_batch();
   }
 
+  /// Puts real agent a on the next batch's list (phys_dirty_) unless it is there already, with
+  /// a new kink count; returns its hot record.
+  auto& join_batch(Index a) {
+    auto& h = hot_[static_cast<std::size_t>(a)];
+    if (h.kink_epoch != kink_epoch_) {
+      h.kink_epoch = kink_epoch_;
+      h.kinks = 0;
+      phys_dirty_.push_back(a);
+    }
+    return h;
+  }
   /// The kink budget is spent (or a catch-up needs the plants): the log and its agents go to
   /// a batch that brings their plants to t, run by the pool's workers while this thread goes
   /// on with the optimisation layer (which never reads the plants). This thread only swaps
@@ -847,10 +846,8 @@ class Driver {
       if (e.agent - lo < hi - lo) agents_[e.agent].apply_kinks(&e.kink, &e.kink + 1);
     const auto first = std::lower_bound(batch_agents_.begin(), batch_agents_.end(), Index{lo});
     const auto last = std::lower_bound(first, batch_agents_.end(), Index{hi});
-    for (auto it = first; it != last; ++it)
-      agents_[static_cast<std::size_t>(*it)].advance_through(
-          static_cast<const typename AgentType::Kink*>(nullptr),
-          static_cast<const typename AgentType::Kink*>(nullptr), batch_t_);
+    for (auto it = first; it != last; ++it)  // (nothing is queued on the agents themselves)
+      agents_[static_cast<std::size_t>(*it)].advance_to(batch_t_);
   }
   /// The batch's prologue (on a worker, or here without workers): its agents in memory order
   /// (fewer cache misses), and the log's kinks grouped by agent in that order, each agent's
@@ -1020,6 +1017,7 @@ class Driver {
       settings.state_bound = state_bound_;
       for (auto& a : agents_)
         a.enable_physical(settings, 0.0);
+      kink_log_.reserve(log_room_);  // the other log at the first batch (start_batch())
     }
     broadcast_all(0.0, BroadcastCause::init, obs);
     if (trigger_.rule() == TriggerRule::periodic) period_index_ = 0;
