@@ -1,4 +1,4 @@
-// Tests of etopt/detail: the indexed heap against a std::set reference under random
+// Tests of etopt/detail: the event queue (EventTree) against a std::set reference under random
 // update / remove / pop sequences (ties broken by index) and under its bulk operations
 // (pop_upto, update_all: one by one or all at once), the sweep sort against std::sort +
 // std::unique, the broadcast line against its closed form z(t) = base + rate (t - t_base), and
@@ -19,78 +19,87 @@
 #include <vector>
 
 #include "etopt/detail/broadcast_line.hpp"
-#include "etopt/detail/indexed_heap.hpp"
+#include "etopt/detail/event_tree.hpp"
 #include "etopt/detail/sweep_sort.hpp"
 #include "etopt/detail/thread_pool.hpp"
 
 namespace {
 
 using etopt::detail::BroadcastLine;
-using etopt::detail::IndexedHeap;
+using etopt::detail::EventTree;
 using etopt::detail::SweepSort;
 using etopt::detail::ThreadPool;
 
-TEST(IndexedHeap, MatchesAnOrderedSetUnderRandomOperations) {
+// Every operation against a std::set of (key, id), on trees of one to five levels (N = 1: a
+// single leaf group; 1000: five levels above the leaves), with many equal keys (the tie order)
+// and removals both ways (remove(), update() with +inf).
+TEST(EventTree, MatchesAnOrderedSetUnderRandomOperations) {
+  const double inf = std::numeric_limits<double>::infinity();
   std::mt19937_64 rng(1);
-  const std::size_t N = 64;
-  IndexedHeap heap(N);
-  std::set<std::pair<double, std::size_t>> ref;
-  std::vector<double> key(N, 0.0);
-  std::vector<bool> in(N, false);
-  std::uniform_int_distribution<std::size_t> id(0, N - 1);
-  std::uniform_int_distribution<int> op(0, 9);
-  std::uniform_int_distribution<int> coarse(0, 20);  // many equal keys: exercises tie order
-  for (int step = 0; step < 20000; ++step) {
-    const int o = op(rng);
-    if (o < 6) {
-      const std::size_t i = id(rng);
-      const double k = static_cast<double>(coarse(rng));
-      if (in[i]) ref.erase({key[i], i});
-      key[i] = k;
-      in[i] = true;
-      ref.insert({k, i});
-      heap.update(i, k);
-    } else if (o < 8) {
-      const std::size_t i = id(rng);
-      if (in[i]) ref.erase({key[i], i});
-      in[i] = false;
-      heap.remove(i);
-    } else if (!ref.empty()) {
-      const auto expected = *ref.begin();
-      ASSERT_EQ(heap.top(), expected.second) << "step " << step;
-      ASSERT_EQ(heap.top_key(), expected.first);
-      ASSERT_EQ(heap.pop(), expected.second);
+  for (const std::size_t N : {std::size_t{1}, std::size_t{9}, std::size_t{64}, std::size_t{1000}}) {
+    EventTree queue(N);
+    EXPECT_TRUE(queue.empty());
+    EXPECT_EQ(queue.top_key(), inf);
+    std::set<std::pair<double, std::size_t>> ref;
+    std::vector<double> key(N, 0.0);
+    std::vector<bool> in(N, false);
+    std::uniform_int_distribution<std::size_t> id(0, N - 1);
+    std::uniform_int_distribution<int> op(0, 9);
+    std::uniform_int_distribution<int> coarse(0, 20);  // many equal keys: exercises tie order
+    for (int step = 0; step < 20000; ++step) {
+      const int o = op(rng);
+      if (o < 6) {
+        const std::size_t i = id(rng);
+        const double k = static_cast<double>(coarse(rng));
+        if (in[i]) ref.erase({key[i], i});
+        key[i] = k;
+        in[i] = true;
+        ref.insert({k, i});
+        queue.update(i, k);
+      } else if (o < 8) {
+        const std::size_t i = id(rng);
+        if (in[i]) ref.erase({key[i], i});
+        in[i] = false;
+        if (o == 6)
+          queue.remove(i);
+        else
+          queue.update(i, inf);
+      } else if (!ref.empty()) {
+        const auto expected = *ref.begin();
+        ASSERT_EQ(queue.top(), expected.second) << "N " << N << " step " << step;
+        ASSERT_EQ(queue.top_key(), expected.first);
+        ASSERT_EQ(queue.pop(), expected.second);
+        ref.erase(ref.begin());
+        in[expected.second] = false;
+      }
+      ASSERT_EQ(queue.size(), ref.size());
+      ASSERT_EQ(queue.empty(), ref.empty());
+      ASSERT_EQ(queue.top_key(), ref.empty() ? inf : ref.begin()->first);
+      const std::size_t probe = id(rng);
+      ASSERT_EQ(queue.contains(probe), static_cast<bool>(in[probe]));
+      ASSERT_EQ(queue.key(probe), in[probe] ? key[probe] : inf);
+    }
+    // Draining gives the sorted order.
+    while (!ref.empty()) {
+      ASSERT_EQ(queue.pop(), ref.begin()->second);
       ref.erase(ref.begin());
-      in[expected.second] = false;
     }
-    ASSERT_EQ(heap.size(), ref.size());
-    ASSERT_EQ(heap.empty(), ref.empty());
-    const std::size_t probe = id(rng);
-    ASSERT_EQ(heap.contains(probe), static_cast<bool>(in[probe]));
-    if (in[probe]) {
-      ASSERT_EQ(heap.key(probe), key[probe]);
-    }
+    EXPECT_TRUE(queue.empty());
+    EXPECT_EQ(queue.top_key(), inf);
   }
-  // Draining gives the sorted order.
-  while (!ref.empty()) {
-    ASSERT_EQ(heap.pop(), ref.begin()->second);
-    ref.erase(ref.begin());
-  }
-  EXPECT_TRUE(heap.empty());
-  EXPECT_EQ(heap.top_key(), std::numeric_limits<double>::infinity());
 }
 
-// pop_upto and update_all against the same std::set reference, on heaps large enough for both
+// pop_upto and update_all against the same std::set reference, on queues large enough for both
 // of their paths: few entries at once (one by one) and many (removed or written at once and the
-// heap rebuilt). Keys on a coarse grid, so that a threshold takes many entries and ties abound.
-TEST(IndexedHeap, BulkPopAndUpdateMatchAnOrderedSet) {
+// tree rebuilt). Keys on a coarse grid, so that a threshold takes many entries and ties abound.
+TEST(EventTree, BulkPopAndUpdateMatchAnOrderedSet) {
   struct Item {
     std::size_t id;
     double key;
   };
   std::mt19937_64 rng(7);
   for (const std::size_t N : {std::size_t{40}, std::size_t{300}, std::size_t{5000}}) {
-    IndexedHeap heap(N);
+    EventTree queue(N);
     std::set<std::pair<double, std::size_t>> ref;
     std::vector<double> key(N, 0.0);
     std::vector<bool> in(N, false);
@@ -118,8 +127,8 @@ TEST(IndexedHeap, BulkPopAndUpdateMatchAnOrderedSet) {
           key[i] = k;
           if (in[i]) ref.insert({k, i});
         }
-        (heap.bulk(items.size()) ? bulk_updates : few_updates) += 1;
-        heap.update_all(items);
+        (queue.bulk(items.size()) ? bulk_updates : few_updates) += 1;
+        queue.update_all(items);
       } else if (o == 2) {
         const double x = static_cast<double>(coarse(rng));
         std::vector<std::size_t> expected;
@@ -129,28 +138,28 @@ TEST(IndexedHeap, BulkPopAndUpdateMatchAnOrderedSet) {
           ref.erase(ref.begin());
         }
         std::vector<std::size_t> got = {N + 1};  // pop_upto appends: the element stays first
-        (heap.bulk(expected.size()) ? bulk_pops : few_pops) += 1;  // the path pop_upto takes
-        heap.pop_upto(x, got);
+        (queue.bulk(expected.size()) ? bulk_pops : few_pops) += 1;  // the path pop_upto takes
+        queue.pop_upto(x, got);
         ASSERT_EQ(got.front(), N + 1);
         got.erase(got.begin());
         std::sort(got.begin(), got.end());
         std::sort(expected.begin(), expected.end());
         ASSERT_EQ(got, expected) << "N " << N << " step " << step;
       } else if (!ref.empty()) {
-        ASSERT_EQ(heap.pop(), ref.begin()->second);
+        ASSERT_EQ(queue.pop(), ref.begin()->second);
         in[ref.begin()->second] = false;
         ref.erase(ref.begin());
       }
-      ASSERT_EQ(heap.size(), ref.size());
-      ASSERT_EQ(heap.top_key(),
+      ASSERT_EQ(queue.size(), ref.size());
+      ASSERT_EQ(queue.top_key(),
                 ref.empty() ? std::numeric_limits<double>::infinity() : ref.begin()->first);
       if (!ref.empty()) {
-        ASSERT_EQ(heap.top(), ref.begin()->second);
+        ASSERT_EQ(queue.top(), ref.begin()->second);
       }
       for (std::size_t i = 0; i < N; i += 1 + N / 50) {
-        ASSERT_EQ(heap.contains(i), static_cast<bool>(in[i]));
+        ASSERT_EQ(queue.contains(i), static_cast<bool>(in[i]));
         if (in[i]) {
-          ASSERT_EQ(heap.key(i), key[i]);
+          ASSERT_EQ(queue.key(i), key[i]);
         }
       }
     }
@@ -162,10 +171,10 @@ TEST(IndexedHeap, BulkPopAndUpdateMatchAnOrderedSet) {
       EXPECT_GT(few_updates, 0u);
     }
     while (!ref.empty()) {
-      ASSERT_EQ(heap.pop(), ref.begin()->second);
+      ASSERT_EQ(queue.pop(), ref.begin()->second);
       ref.erase(ref.begin());
     }
-    EXPECT_TRUE(heap.empty());
+    EXPECT_TRUE(queue.empty());
   }
 }
 

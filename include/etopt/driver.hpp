@@ -5,7 +5,8 @@
 //   broadcast values only, so y and mu are straight lines between broadcasts and trigger
 //   instants are roots of functions that are piecewise linear in t. Each agent's next instant
 //   is located by bisection (bracketed around the closed-form prediction, or by marching when
-//   no prediction is available) to DriverOptions::event_tol and kept in an indexed heap;
+//   no prediction is available) to DriverOptions::event_tol and kept in an event queue
+//   (detail/event_tree.hpp);
 // - the physical layer is n independent small ODEs (Agent): a broadcast that changes g_i is a
 //   kink of agent i's input, logged and worked off in batches (on workers with
 //   DriverOptions::threads > 1): only that agent's stepper is stopped (dense output) and
@@ -45,7 +46,7 @@
 
 #include "etopt/agent.hpp"
 #include "etopt/cost.hpp"
-#include "etopt/detail/indexed_heap.hpp"
+#include "etopt/detail/event_tree.hpp"
 #include "etopt/detail/odeint_dopri5.hpp"
 #include "etopt/detail/prefetch.hpp"
 #include "etopt/detail/sweep_sort.hpp"
@@ -181,7 +182,7 @@ class Driver {
         agents_(std::move(agents)),
         options_(options),
         virt_(static_cast<std::size_t>(problem_.m())),
-        heap_(static_cast<std::size_t>(problem_.n() + problem_.m())) {
+        queue_(static_cast<std::size_t>(problem_.n() + problem_.m())) {
     const Index n = problem_.n(), m = problem_.m();
     if (static_cast<Index>(agents_.size()) != n)
       throw invalid_model("driver: " + std::to_string(agents_.size()) +
@@ -964,15 +965,15 @@ class Driver {
     return std::isfinite(t) ? t : std::numeric_limits<double>::infinity();
   }
   /// The queue's update of every agent in rescheduled_ after a rare all-agent rescheduling
-  /// (start, scenario changes, a continued run: many at once, so the heap is rebuilt instead of
-  /// sifting each), then rescheduled_'s memory goes: an instant of a sparse problem never needs
+  /// (start, scenario changes, a continued run: many at once, so the queue is rebuilt instead of
+  /// changing each), then rescheduled_'s memory goes: an instant of a sparse problem never needs
   /// it (16 B per agent and constraint, which W3 at n = 1e5 would hold for nothing).
   void queue_all_keys() {
-    heap_.update_all(rescheduled_);
+    queue_.update_all(rescheduled_);
     std::vector<Rescheduled>().swap(rescheduled_);
   }
   double next_event_time() const {
-    if (trigger_.uses_threshold_family()) return heap_.top_key();
+    if (trigger_.uses_threshold_family()) return queue_.top_key();
     return global_next_;
   }
 
@@ -1053,7 +1054,7 @@ class Driver {
     if (!trigger_.uses_threshold_family()) return;
     rescheduled_.clear();
     for (Index a = 0; a < n() + m(); ++a)
-      if (!heap_.contains(static_cast<std::size_t>(a)))
+      if (!queue_.contains(static_cast<std::size_t>(a)))
         rescheduled_.emplace_back(a, next_key(a, t_));
     queue_all_keys();
   }
@@ -1149,9 +1150,9 @@ class Driver {
     touched_.clear();
     // Every agent due by T + tol: one by one while few (sparse problems: one or two per
     // instant), the rest at once (uniform gamma: all of them), in no particular order.
-    while (firing_.size() < kFewPops && !heap_.empty() && heap_.top_key() <= T + tol)
-      firing_.push_back(static_cast<Index>(heap_.pop()));
-    heap_.pop_upto(T + tol, firing_);
+    while (firing_.size() < kFewPops && !queue_.empty() && queue_.top_key() <= T + tol)
+      firing_.push_back(static_cast<Index>(queue_.pop()));
+    queue_.pop_upto(T + tol, firing_);
     for (Index a : firing_)
       hot_[static_cast<std::size_t>(a)].cause = BroadcastCause::threshold;
     sort_unique_(firing_);
@@ -1225,16 +1226,16 @@ class Driver {
       firing_.swap(next_);
     }
     // The touched agents' next instants: one by one while few, else into the queue at once.
-    const bool at_once = heap_.bulk(touched_.size());
+    const bool at_once = queue_.bulk(touched_.size());
     rescheduled_.clear();
     for (Index a : touched_) {
       const double t = next_key(a, T);
       if (at_once)
         rescheduled_.emplace_back(a, t);
       else
-        heap_.set(static_cast<std::size_t>(a), t);
+        queue_.set(static_cast<std::size_t>(a), t);
     }
-    if (at_once) heap_.update_all(rescheduled_);
+    if (at_once) queue_.update_all(rescheduled_);
   }
 
   template <class Obs>
@@ -1515,7 +1516,7 @@ class Driver {
   std::vector<AgentType> agents_;
   DriverOptions options_;
   std::vector<VirtualAgent<double>> virt_;
-  detail::IndexedHeap heap_;
+  detail::EventTree queue_;
   std::vector<std::string> warnings_;
   double gamma_bound_ = 0.0, kappa_bound_ = 0.0;
 
