@@ -373,7 +373,7 @@ TEST(DriverUniformGamma, DecentralizedIsPeriodicSamplingWithPeriodGamma) {
 }
 
 // The same with 120+ agents: an instant then takes the event queue's bulk paths (every agent
-// out of the heap and back at once, the firing set sorted by a sweep instead of std::sort).
+// out of the queue and back at once, the firing set sorted by a sweep instead of std::sort).
 TEST(DriverUniformGamma, ALargeNetworkIsPeriodicSamplingToo) {
   etopt_test::RandomOptions o;
   o.n_lo = o.n_hi = 120;
