@@ -43,7 +43,8 @@ class EventTree {
   std::size_t top() const noexcept { return root().id; }
   double top_key() const noexcept { return root().key; }
 
-  /// Queues id with key, or changes its key; key = +inf removes it.
+  /// Queues id with key, or changes its key; key = +inf removes it. (A NaN key would break the
+  /// order: the driver queues +inf for an instant that is not finite.)
   void update(std::size_t id, double key) {
     double& slot = leaves_[id / kLeaf].key[id % kLeaf];
     if (slot == key) return;
