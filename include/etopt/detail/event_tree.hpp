@@ -39,17 +39,15 @@ class EventTree {
   std::size_t size() const noexcept { return size_; }
   bool contains(std::size_t id) const noexcept { return key(id) != kInf; }
   /// id's key; +inf if id is not queued.
-  double key(std::size_t id) const noexcept { return leaves_[id / kLeaf].key[id % kLeaf]; }
+  double key(std::size_t id) const noexcept { return leaf(id); }
   std::size_t top() const noexcept { return root().id; }
   double top_key() const noexcept { return root().key; }
 
   /// Queues id with key, or changes its key; key = +inf removes it. (A NaN key would break the
   /// order: the driver queues +inf for an instant that is not finite.)
   void update(std::size_t id, double key) {
-    double& slot = leaves_[id / kLeaf].key[id % kLeaf];
-    if (slot == key) return;
-    size_ = size_ + (key != kInf) - (slot != kInf);
-    slot = key;
+    if (leaf(id) == key) return;
+    store(id, key);
     climb(id, key);
   }
   /// update(id, key): +inf (no instant to wait for) removes id.
@@ -77,11 +75,8 @@ class EventTree {
         remove(static_cast<std::size_t>(out[j]));
       return;
     }
-    for (std::size_t j = first; j < out.size(); ++j) {
-      const auto id = static_cast<std::size_t>(out[j]);
-      leaves_[id / kLeaf].key[id % kLeaf] = kInf;
-    }
-    size_ -= k;
+    for (std::size_t j = first; j < out.size(); ++j)
+      store(static_cast<std::size_t>(out[j]), kInf);
     rebuild();
   }
 
@@ -94,12 +89,8 @@ class EventTree {
         set(static_cast<std::size_t>(it.id), it.key);
       return;
     }
-    for (const auto& it : items) {
-      const auto id = static_cast<std::size_t>(it.id);
-      double& slot = leaves_[id / kLeaf].key[id % kLeaf];
-      size_ = size_ + (it.key != kInf) - (slot != kInf);
-      slot = it.key;
-    }
+    for (const auto& it : items)
+      store(static_cast<std::size_t>(it.id), it.key);
     rebuild();
   }
 
@@ -133,6 +124,14 @@ class EventTree {
     return l.groups[k / kArity].node[k % kArity];
   }
   const Node& root() const noexcept { return levels_.back().groups[0].node[0]; }
+  double& leaf(std::size_t id) noexcept { return leaves_[id / kLeaf].key[id % kLeaf]; }
+  double leaf(std::size_t id) const noexcept { return leaves_[id / kLeaf].key[id % kLeaf]; }
+  /// Writes id's key to its leaf and keeps size_ (the winners above are the caller's).
+  void store(std::size_t id, double key) noexcept {
+    double& slot = leaf(id);
+    size_ = size_ + (key != kInf) - (slot != kInf);
+    slot = key;
+  }
 
   /// a < b in (key, id) order, as 0 / 1 without branches: the keys are in no order a branch
   /// predictor could learn.
@@ -200,7 +199,7 @@ class EventTree {
     return s[less01(s[b], s[a]) != 0 ? b : a];
   }
   static bool less(const Node& a, const Node& b) noexcept {
-    return a.key < b.key || (a.key == b.key && a.id < b.id);
+    return less01(a, b) != 0;
   }
   static bool same(const Node& a, const Node& b) noexcept {
     return a.key == b.key && a.id == b.id;
