@@ -25,6 +25,14 @@ struct etopt::detail::DriverTestAccess<etopt::Driver<etopt::FunctionPlant>> {
   static void set_id_limit(etopt::Driver<etopt::FunctionPlant>& d, std::uint32_t limit) {
     d.id_limit_ = limit;
   }
+  /// Each constraint's incremental residual updates since its last exact recompute (the
+  /// field shares its place with a real agent's kink epoch).
+  static std::vector<std::uint32_t> residual_updates(const etopt::Driver<etopt::FunctionPlant>& d) {
+    std::vector<std::uint32_t> u;
+    for (etopt::Index l = 0; l < d.m(); ++l)
+      u.push_back(d.hot_[static_cast<std::size_t>(d.n() + l)].per.updates);
+    return u;
+  }
 };
 
 namespace {
@@ -323,6 +331,44 @@ TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
         EXPECT_EQ(a.y, b.y);
       }
   }
+}
+
+// A constraint's count of incremental residual updates (after rows_[l].size() of them the
+// residual is recomputed exactly) is kept where a real agent keeps its kink epoch. The epoch
+// restarts every few batches here (id limit 3, a batch every 2 kinks); restarting it must
+// clear the real agents' epochs only, so the counts end as on a run without restarts.
+TEST(DriverPhysical, KinkEpochRestartsLeaveTheResidualUpdateCountsAlone) {
+  etopt_test::RandomOptions o;
+  o.n_lo = 20;
+  o.n_hi = 30;
+  const auto r = etopt_test::random_instance(101, o);
+  const Index N = r.n + r.m;
+  auto run = [&](std::uint32_t id_limit) {
+    std::vector<Agent<FunctionPlant>> agents;
+    for (Index i = 0; i < r.n; ++i)
+      agents.emplace_back(
+          "f" + std::to_string(i),
+          FunctionPlant([](double x, double) { return -x; }, 1.5,
+                        [](double x, double u, double) { return -1.2 * x + 1.4 * u; }),
+          observer(0.02), r.x0[i]);
+    etopt::DriverOptions opt;
+    opt.kink_budget = 2;
+    // Agent-wise gamma: agents broadcast at instants of their own, so the counts do not all
+    // cycle back to 0 together (as with one gamma for all).
+    const auto tp = etopt_test::heterogeneous(7, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()),
+                                              0.3, 0.9, 0.15);
+    Driver<FunctionPlant> d(r.problem(), r.graph, Trigger<double>(tp, N), agents, opt);
+    if (id_limit > 0)
+      etopt::detail::DriverTestAccess<Driver<FunctionPlant>>::set_id_limit(d, id_limit);
+    Recorder rec;
+    d.run(1.0, 0.0, rec);
+    EXPECT_GT(rec.broadcasts.size(), 100u) << "too few batches to restart the epoch";
+    return etopt::detail::DriverTestAccess<Driver<FunctionPlant>>::residual_updates(d);
+  };
+  const auto ref = run(0), restarted = run(3);
+  ASSERT_EQ(ref.size(), static_cast<std::size_t>(r.m));
+  EXPECT_EQ(restarted, ref);
+  EXPECT_GT(*std::max_element(ref.begin(), ref.end()), 0u) << "no incremental update to keep";
 }
 
 // The exact linear path restarts its closed form wherever the plant is stopped, so results

@@ -253,7 +253,7 @@ class Driver {
     row_active_.assign(static_cast<std::size_t>(m), 1);
     hot_.assign(static_cast<std::size_t>(n + m), Hot{});
     for (Index l = 0; l < m; ++l)
-      hot_[static_cast<std::size_t>(n + l)].kind.row = {0.0, 0};
+      hot_[static_cast<std::size_t>(n + l)].kind.row = {0.0, 0.0};
     for (Index i = 0; i < n; ++i)
       refresh_grad_coef(i);
     for (Index a = 0; a < n + m; ++a)
@@ -388,7 +388,7 @@ class Driver {
   /// catch-up works them off); at most DriverOptions::agent_kink_budget.
   std::size_t pending_kinks(Index i) const {
     const auto& h = hot_[static_cast<std::size_t>(i)];
-    return h.kink_epoch == kink_epoch_ ? h.kinks : 0;
+    return h.per.kink_epoch == kink_epoch_ ? h.kinks : 0;
   }
   /// Agent i at time t >= every earlier query (advances its physical layer).
   AgentSample sample(Index i, double t) {
@@ -622,8 +622,9 @@ class Driver {
     double g = -grad(i, a.tilde());
     for (const auto& e : cols_[static_cast<std::size_t>(i)]) {
       const auto l = static_cast<std::size_t>(e.index);
-      if (augmented()) g -= e.coef * resid(static_cast<Index>(l));
-      g -= e.coef * virt_[l].tilde();
+      const auto& row = hot_[static_cast<std::size_t>(n()) + l].kind.row;
+      if (augmented()) g -= e.coef * row.resid;
+      g -= e.coef * row.mu_tilde;
     }
     return g;
   }
@@ -673,10 +674,20 @@ class Driver {
     }
   }
   double broadcast(Index a, double t) {
-    const double v = a < n() ? agents_[static_cast<std::size_t>(a)].broadcast(t)
-                             : virt_[static_cast<std::size_t>(a - n())].broadcast(t);
+    double v;
+    if (a < n()) {
+      v = agents_[static_cast<std::size_t>(a)].broadcast(t);
+    } else {
+      v = virt_[static_cast<std::size_t>(a - n())].broadcast(t);
+      hot_[static_cast<std::size_t>(a)].kind.row.mu_tilde = v;
+    }
     check_broadcast(a, t, v);
     return v;
+  }
+  /// Restarts virtual agent l's line at mu~ = v (its hot record keeps the copy compute_g reads).
+  void reset_virtual(Index l, double t, double v) {
+    virt_[static_cast<std::size_t>(l)].reset(t, v);
+    hot_[static_cast<std::size_t>(n() + l)].kind.row.mu_tilde = v;
   }
   /// Divergence and Zeno guards (never a hang, never a silent NaN).
   /// Called at every broadcast: the tests inline, the reports out of line (the message
@@ -751,7 +762,7 @@ class Driver {
     }
   }
   void update_residual(Index l, double delta) {
-    auto& count = hot_[static_cast<std::size_t>(n() + l)].kind.row.updates;
+    auto& count = hot_[static_cast<std::size_t>(n() + l)].per.updates;
     if (++count >= rows_[static_cast<std::size_t>(l)].size()) {
       count = 0;
       resid(l) = residual_exact(l);
@@ -783,8 +794,8 @@ class Driver {
   /// a new kink count; returns its hot record.
   auto& join_batch(Index a) {
     auto& h = hot_[static_cast<std::size_t>(a)];
-    if (h.kink_epoch != kink_epoch_) {
-      h.kink_epoch = kink_epoch_;
+    if (h.per.kink_epoch != kink_epoch_) {
+      h.per.kink_epoch = kink_epoch_;
       h.kinks = 0;
       phys_dirty_.push_back(a);
     }
@@ -806,7 +817,9 @@ class Driver {
     if (kink_log_.capacity() < log_room_) kink_log_.reserve(log_room_);
     batch_agents_.clear();
     phys_dirty_.swap(batch_agents_);
-    next_id(kink_epoch_, [](auto& h) { h.kink_epoch = 0; });  // a new count for every agent
+    // A new count for every real agent (a constraint's record holds its update count there).
+    next_id(
+        kink_epoch_, [](auto& h) { h.per.kink_epoch = 0; }, static_cast<std::size_t>(n()));
     batch_t_ = t;
     // Dense batches (8 or more kinks per agent: every agent kinks at every instant) are worked
     // off in log order, by parts of the agents, without grouping: their log is read P times
@@ -1040,7 +1053,7 @@ class Driver {
     const Index nn = n(), mm = m();
     for (Index l = 0; l < mm; ++l) {
       resid(l) = row_active_[static_cast<std::size_t>(l)] ? residual_exact(l) : 0.0;
-      hot_[static_cast<std::size_t>(n() + l)].kind.row.updates = 0;
+      hot_[static_cast<std::size_t>(n() + l)].per.updates = 0;
     }
     for (Index i = 0; i < nn; ++i)
       set_rate(i, t, compute_g(i));
@@ -1118,9 +1131,14 @@ class Driver {
   /// old ids are cleared and the count restarts at 1 (once per 2^32 - 1 instants or rounds).
   template <class Clear>
   void next_id(std::uint32_t& id, Clear clear) {
+    next_id(id, clear, hot_.size());
+  }
+  /// The same, clearing only the first `records` records.
+  template <class Clear>
+  void next_id(std::uint32_t& id, Clear clear, std::size_t records) {
     if (id == id_limit_) {
-      for (auto& h : hot_)
-        clear(h);
+      for (auto h = hot_.begin(), end = h + static_cast<std::ptrdiff_t>(records); h != end; ++h)
+        clear(*h);
       id = 0;
     }
     ++id;
@@ -1394,7 +1412,7 @@ class Driver {
       if (a < nn)
         agents_[static_cast<std::size_t>(a)].reset_line(t, v);
       else
-        virt_[static_cast<std::size_t>(a - nn)].reset(t, v);
+        reset_virtual(a - nn, t, v);
       broadcast(a, t);
       obs.on_broadcast(Broadcast{t, a, a >= nn, cause, v, 1});
     }
@@ -1497,7 +1515,7 @@ class Driver {
     for (Index i = 0; i < n(); ++i)
       agents_[static_cast<std::size_t>(i)].reset_line(T, cz_[static_cast<std::size_t>(i)]);
     for (Index l = 0; l < m(); ++l)
-      virt_[static_cast<std::size_t>(l)].reset(T, cz_[static_cast<std::size_t>(n() + l)]);
+      reset_virtual(l, T, cz_[static_cast<std::size_t>(n() + l)]);
     const bool phys = options_.physical;
     options_.physical = false;  // the lines carry no plant here
     apply_scenario(T, quiet);
@@ -1546,7 +1564,9 @@ class Driver {
   /// (copied from trigger_, which does not change after construction), its broadcast-rate
   /// window, the cause of its pending broadcast, and per kind: a real agent's cost gradient
   /// coefficients (grad(); a = NaN: a smooth cost, evaluated by problem_), a constraint's
-  /// residual C y~ - d and the incremental updates since its last exact recompute.
+  /// residual C y~ - d, the incremental updates since its last exact recompute and a copy of
+  /// its virtual agent's mu~ (so that a real agent's g reads one line per constraint, not two:
+  /// at n = 1e5 on W3 two cold lines fewer per broadcast).
   struct alignas(64) Hot {
     std::uint32_t fired = 0, stamp = 0, touched = 0;
     std::uint32_t window_count = 0;  ///< broadcasts in the rate window; saturates at 2^32 - 1
@@ -1558,14 +1578,18 @@ class Driver {
       } grad;  ///< real agent
       struct {
         double resid;
-        std::uint32_t updates;
-      } row;  ///< constraint (virtual agent)
+        double mu_tilde;  ///< virt_'s mu~ (broadcast(), reset_virtual()): compute_g reads it here
+      } row;              ///< constraint (virtual agent)
     } kind = {{0.0, 0.0}};
     BroadcastCause cause = BroadcastCause::threshold;
     std::uint8_t active = 1;  ///< agent_active_ / row_active_ (sync_active())
     std::uint16_t kinks = 0;  ///< a real agent's logged kinks since kink_epoch (if current)
-    /// kink_epoch_ when the agent entered phys_dirty_ (with its first kink since a batch)
-    std::uint32_t kink_epoch = 0;
+    union {
+      /// Real agent: kink_epoch_ when it entered phys_dirty_ (with its first kink since a batch)
+      std::uint32_t kink_epoch;
+      /// Constraint: incremental residual updates since its last exact recompute
+      std::uint32_t updates;
+    } per = {0};
   };
   static_assert(sizeof(Hot) == 64, "one cache line per agent");
   std::vector<Hot> hot_;
