@@ -177,13 +177,13 @@ class Driver {
          DriverOptions options = {})
       : problem_(std::move(problem)),
         graph_(std::move(graph)),
-        aug_(flatten(AugmentedGraph(graph_, problem_.C()))),
         trigger_(std::move(trigger)),
         agents_(std::move(agents)),
         options_(options),
         virt_(static_cast<std::size_t>(problem_.m())),
         queue_(static_cast<std::size_t>(problem_.n() + problem_.m())) {
     const Index n = problem_.n(), m = problem_.m();
+    flatten(AugmentedGraph(graph_, problem_.C()));
     if (static_cast<Index>(agents_.size()) != n)
       throw invalid_model("driver: " + std::to_string(agents_.size()) +
                           " agents given, expected n = " + std::to_string(n) + " (one per cost)");
@@ -461,36 +461,56 @@ class Driver {
     Index index;
     double coef;
   };
-  /// Lists in one contiguous array (CSR), so that a broadcast does not chase a heap block per
-  /// list: rows -> (agent, c_lj) and agents -> (row, c_lj) with T = Entry; the augmented graph
-  /// G^a's neighbour lists with T = Index.
   template <class T>
-  struct Csr {
-    struct Range {
-      const T* first;
-      const T* last;
-      const T* begin() const noexcept { return first; }
-      const T* end() const noexcept { return last; }
-      std::size_t size() const noexcept { return static_cast<std::size_t>(last - first); }
+  struct Range {
+    const T* first;
+    const T* last;
+    const T* begin() const noexcept { return first; }
+    const T* end() const noexcept { return last; }
+    std::size_t size() const noexcept { return static_cast<std::size_t>(last - first); }
+  };
+  /// Every id's two lists (CSR, so that a broadcast does not chase a heap block per list): its
+  /// constraint entries - a real agent's (row l, c_li), a constraint's (agent i, c_li) - and
+  /// its neighbours in the augmented graph G^a. Both lists' offsets of id k sit side by side
+  /// (32-bit, one record per id), so that a broadcast reads one offset line for its agents
+  /// where three arrays had one each.
+  struct Topology {
+    struct Offsets {
+      std::uint32_t list, adj;
     };
-    std::vector<std::size_t> offset;
-    std::vector<T> entries;
-    Range operator[](std::size_t k) const noexcept {
-      return {entries.data() + offset[k], entries.data() + offset[k + 1]};
+    std::vector<Offsets> offset;  ///< n + m + 1 records
+    std::vector<Entry> entries;   ///< the real agents' lists, then the constraints'
+    std::vector<Index> adj;       ///< G^a's lists
+    Range<Entry> list(std::size_t k) const noexcept {
+      return {entries.data() + offset[k].list, entries.data() + offset[k + 1].list};
+    }
+    Range<Index> neighbours(std::size_t k) const noexcept {
+      return {adj.data() + offset[k].adj, adj.data() + offset[k + 1].adj};
     }
   };
-  using Lists = Csr<Entry>;
-  using Adjacency = Csr<Index>;
-  static Adjacency flatten(const AugmentedGraph& g) {
-    Adjacency a;
-    a.offset.reserve(static_cast<std::size_t>(g.size()) + 1);
-    a.offset.push_back(0);
+  /// A 32-bit offset, or invalid_model if a list array outgrows it.
+  static std::uint32_t offset32(std::size_t v) {
+    if (v > std::numeric_limits<std::uint32_t>::max())
+      throw invalid_model(
+          "driver: more than 2^32 - 1 list entries (constraint coefficients or "
+          "augmented-graph edges)");
+    return static_cast<std::uint32_t>(v);
+  }
+  /// G^a's lists into topo_ (construction; the graph does not change).
+  void flatten(const AugmentedGraph& g) {
+    topo_.offset.assign(static_cast<std::size_t>(g.size()) + 1, {0, 0});
+    topo_.adj.clear();
     for (Index k = 0; k < g.size(); ++k) {
       const auto& list = g.neighbours(k);
-      a.entries.insert(a.entries.end(), list.begin(), list.end());
-      a.offset.push_back(a.entries.size());
+      topo_.adj.insert(topo_.adj.end(), list.begin(), list.end());
+      topo_.offset[static_cast<std::size_t>(k) + 1].adj = offset32(topo_.adj.size());
     }
-    return a;
+  }
+  /// Real agent i's (row, c_li) entries.
+  Range<Entry> cols(Index i) const noexcept { return topo_.list(static_cast<std::size_t>(i)); }
+  /// Constraint l's (agent, c_li) entries.
+  Range<Entry> rows(Index l) const noexcept {
+    return topo_.list(static_cast<std::size_t>(n() + l));
   }
 
   static std::string num(double v) {
@@ -568,33 +588,40 @@ class Driver {
                           num(kappa_bound_) + " of [def.kappa]; convergence is not guaranteed");
   }
 
+  /// The constraint lists of topo_ from the active part of C (construction, timed changes).
   void rebuild_structure() {
-    const Index nn = n(), mm = m();
-    rows_.offset.assign(static_cast<std::size_t>(mm) + 1, 0);
-    cols_.offset.assign(static_cast<std::size_t>(nn) + 1, 0);
-    rows_.entries.clear();
+    const auto nn = static_cast<std::size_t>(n()), mm = static_cast<std::size_t>(m());
+    auto& off = topo_.offset;
     const auto& C = problem_.C();
-    for (Index l = 0; l < mm; ++l) {
-      for (SparseMatrix::InnerIterator it(C, l); it; ++it) {
+    // Counts first: a real agent's entries at [off[i], off[i + 1]), then the constraints'.
+    std::vector<std::size_t> count(nn + mm, 0);
+    for (std::size_t l = 0; l < mm; ++l)
+      for (SparseMatrix::InnerIterator it(C, static_cast<Index>(l)); it; ++it) {
         if (it.value() == 0.0 || !agent_active(it.col())) continue;
-        rows_.entries.push_back({it.col(), it.value()});
-        ++cols_.offset[static_cast<std::size_t>(it.col()) + 1];
+        ++count[static_cast<std::size_t>(it.col())];
+        ++count[nn + l];
       }
-      rows_.offset[static_cast<std::size_t>(l) + 1] = rows_.entries.size();
-    }
-    for (std::size_t i = 0; i < static_cast<std::size_t>(nn); ++i)
-      cols_.offset[i + 1] += cols_.offset[i];
-    cols_.entries.assign(rows_.entries.size(), {0, 0.0});
-    std::vector<std::size_t> fill(cols_.offset.begin(), cols_.offset.end() - 1);
-    for (Index l = 0; l < mm; ++l)
-      for (const auto& e : rows_[static_cast<std::size_t>(l)])
-        cols_.entries[fill[static_cast<std::size_t>(e.index)]++] = {l, e.coef};
+    std::size_t total = 0;
+    off[0].list = 0;
+    for (std::size_t k = 0; k < nn + mm; ++k)
+      off[k + 1].list = offset32(total += count[k]);
+    topo_.entries.assign(total, {0, 0.0});
+    std::vector<std::uint32_t> fill(nn + mm);
+    for (std::size_t k = 0; k < nn + mm; ++k)
+      fill[k] = off[k].list;
+    for (std::size_t l = 0; l < mm; ++l)
+      for (SparseMatrix::InnerIterator it(C, static_cast<Index>(l)); it; ++it) {
+        if (it.value() == 0.0 || !agent_active(it.col())) continue;
+        const auto i = static_cast<std::size_t>(it.col());
+        topo_.entries[fill[nn + l]++] = {it.col(), it.value()};
+        topo_.entries[fill[i]++] = {static_cast<Index>(l), it.value()};
+      }
     d_ = problem_.d();
   }
 
   double residual_exact(Index l) const {
     double r = -d_[l];
-    for (const auto& e : rows_[static_cast<std::size_t>(l)])
+    for (const auto& e : rows(l))
       r += e.coef * agents_[static_cast<std::size_t>(e.index)].tilde();
     return r;
   }
@@ -620,7 +647,7 @@ class Driver {
     if (!agent_active(i)) return 0.0;
     const auto& a = agents_[static_cast<std::size_t>(i)];
     double g = -grad(i, a.tilde());
-    for (const auto& e : cols_[static_cast<std::size_t>(i)]) {
+    for (const auto& e : cols(i)) {
       const auto l = static_cast<std::size_t>(e.index);
       const auto& row = hot_[static_cast<std::size_t>(n()) + l].kind.row;
       if (augmented()) g -= e.coef * row.resid;
@@ -763,7 +790,7 @@ class Driver {
   }
   void update_residual(Index l, double delta) {
     auto& count = hot_[static_cast<std::size_t>(n() + l)].per.updates;
-    if (++count >= rows_[static_cast<std::size_t>(l)].size()) {
+    if (++count >= rows(l).size()) {
       count = 0;
       resid(l) = residual_exact(l);
     } else {
@@ -1188,7 +1215,7 @@ class Driver {
         // Residuals follow each broadcast at once: an exact recompute in update_residual reads
         // every member's y~, so it must not see values whose deltas are still to be added.
         if (a < nn && v != old)
-          for (const auto& e : cols_[static_cast<std::size_t>(a)])
+          for (const auto& e : cols(a))
             update_residual(e.index, e.coef * (v - old));
         hot_[static_cast<std::size_t>(a)].fired = instant_id_;
         touch(a);
@@ -1207,12 +1234,12 @@ class Driver {
           // A row marked already in this round had its members marked with it (only this
           // branch marks rows): a dense row is walked once per round, not once per member that
           // broadcast (W4: O(n) per instant instead of O(n) per broadcast).
-          for (const auto& e : cols_[static_cast<std::size_t>(a)])
+          for (const auto& e : cols(a))
             if (mark(dirty_, nn + e.index) && augmented())
-              for (const auto& f : rows_[static_cast<std::size_t>(e.index)])
+              for (const auto& f : rows(e.index))
                 mark(dirty_, f.index);
         } else {
-          for (const auto& f : rows_[static_cast<std::size_t>(a - nn)])
+          for (const auto& f : rows(a - nn))
             mark(dirty_, f.index);
         }
       }
@@ -1224,7 +1251,7 @@ class Driver {
       // Candidates of the next round: rate changed, or a G^a-neighbour broadcast now.
       candidates_ = dirty_;
       for (Index a : firing_)
-        for (Index b : aug_[static_cast<std::size_t>(a)])
+        for (Index b : topo_.neighbours(static_cast<std::size_t>(a)))
           mark(candidates_, b);
       next_.clear();
       for (Index c : candidates_) {
@@ -1377,7 +1404,7 @@ class Driver {
       double r = 0.0;
       if (row_active_[static_cast<std::size_t>(l)]) {
         r = -d_[l];
-        for (const auto& e : rows_[static_cast<std::size_t>(l)])
+        for (const auto& e : rows(l))
           r += e.coef * z[static_cast<std::size_t>(e.index)];
       }
       resid(l) = r;
@@ -1388,7 +1415,7 @@ class Driver {
       double g = 0.0;
       if (agent_active(i)) {
         g = -problem_.grad(i, z[ii]);
-        for (const auto& e : cols_[ii]) {
+        for (const auto& e : cols(i)) {
           const auto l = static_cast<std::size_t>(e.index);
           if (augmented()) g -= e.coef * resid(static_cast<Index>(l));
           g -= e.coef * z[static_cast<std::size_t>(nn) + l];
@@ -1529,7 +1556,6 @@ class Driver {
 
   Problem problem_;
   Graph graph_;
-  Adjacency aug_;  ///< the augmented graph G^a (real and virtual agents)
   Trigger<double> trigger_;
   std::vector<AgentType> agents_;
   DriverOptions options_;
@@ -1538,7 +1564,7 @@ class Driver {
   std::vector<std::string> warnings_;
   double gamma_bound_ = 0.0, kappa_bound_ = 0.0;
 
-  Lists rows_, cols_;
+  Topology topo_;  ///< constraint lists and the augmented graph G^a, by id
   Eigen::VectorXd d_;
   std::vector<char> agent_active_, row_active_;
 
