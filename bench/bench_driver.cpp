@@ -1,7 +1,8 @@
 // bench/bench_driver.cpp - Google Benchmark cases of issue 5: the etopt Driver on W1..W4 with
 // the physical layer off, on through odeint, and on through the exact linear path; baseline B
 // on W1, W2 and W3 (bench/README.md has the results and the commands); and one closed-form
-// propagation of the exact path (propagate/spectral against propagate/pade).
+// propagation of the exact path (propagate/spectral against propagate/pade); and the
+// machine's latency for cold lines (memory/..., one chain of dependent loads or eight).
 //
 // Each iteration builds a fresh Driver from a workload generated once (not timed), runs it
 // to t_end sampling every agent at t = 0 and t = t_end (so no plant is left un-advanced),
@@ -17,10 +18,12 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstring>
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <etopt/detail/linear_propagator.hpp>
@@ -135,6 +138,41 @@ void run_propagate(benchmark::State& state, bool spectral) {
   }
 }
 
+// The machine's floor for cold lines: loads from a random cyclic permutation over `bytes`
+// (one 64-byte line per element, Sattolo's shuffle with a fixed seed, so every load misses
+// once the array is larger than the caches). chains = 1: each load's address is the previous
+// load's value (a broadcast's dependent misses: offsets, then entries, then records);
+// chains = 8: eight such walks interleaved, whose misses can overlap. Counter s_per_load.
+void run_memory(benchmark::State& state, std::size_t bytes, int chains) {
+  struct alignas(64) Line {
+    std::size_t next;
+  };
+  const std::size_t count = bytes / sizeof(Line);
+  std::vector<Line> lines(count);
+  for (std::size_t k = 0; k < count; ++k)
+    lines[k].next = k;
+  std::uint64_t x = 0x9e3779b97f4a7c15ULL;
+  for (std::size_t k = count - 1; k > 0; --k) {  // Sattolo: one cycle through every line
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    std::swap(lines[k].next, lines[x % k].next);
+  }
+  std::size_t at[8];
+  for (int c = 0; c < chains; ++c)
+    at[c] = (static_cast<std::size_t>(c) * count) / static_cast<std::size_t>(chains);
+  const std::size_t steps = 1 << 16;
+  for (auto _ : state) {
+    for (std::size_t s = 0; s < steps; ++s)
+      for (int c = 0; c < chains; ++c)
+        at[c] = lines[at[c]].next;
+    benchmark::DoNotOptimize(at);
+  }
+  state.counters["s_per_load"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * static_cast<double>(steps) * chains,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 void add(const std::string& impl, const Case& c, bool tiny) {
   auto* b = impl == "B" ? benchmark::RegisterBenchmark(name_of(impl, c).c_str(), run_baseline, c)
                         : benchmark::RegisterBenchmark(name_of(impl, c).c_str(), run_driver, c);
@@ -148,6 +186,14 @@ void register_all(bool tiny) {
                                            run_propagate, spectral);
     if (tiny) b->Iterations(1);
   }
+  // Cold lines: 160 MiB (about W3's working set at n = 1e5) and 2 MiB (inside the caches).
+  for (std::size_t mib : tiny ? std::vector<std::size_t>{1} : std::vector<std::size_t>{2, 160})
+    for (int chains : {1, 8}) {
+      const std::string name =
+          "memory/MiB:" + std::to_string(mib) + "/chains:" + std::to_string(chains);
+      auto* b = benchmark::RegisterBenchmark(name.c_str(), run_memory, mib << 20, chains);
+      if (tiny) b->Iterations(1);
+    }
   const Physical all[] = {Physical::off, Physical::odeint, Physical::exact};
   // W1, W2: full size.
   for (const char* w : {"W1", "W2"})
