@@ -478,13 +478,13 @@ class Driver {
     struct Offsets {
       std::uint32_t list, adj;
     };
-    std::vector<Offsets> offset;  ///< n + m + 1 records
-    std::vector<Entry> entries;   ///< the real agents' lists, then the constraints'
-    std::vector<Index> adj;       ///< G^a's lists
+    std::vector<Offsets> offset;     ///< n + m + 1 records
+    std::vector<Entry> entries;      ///< the real agents' lists, then the constraints'
+    std::vector<std::uint32_t> adj;  ///< G^a's lists (ids below n + m, checked by offset32)
     Range<Entry> list(std::size_t k) const noexcept {
       return {entries.data() + offset[k].list, entries.data() + offset[k + 1].list};
     }
-    Range<Index> neighbours(std::size_t k) const noexcept {
+    Range<std::uint32_t> neighbours(std::size_t k) const noexcept {
       return {adj.data() + offset[k].adj, adj.data() + offset[k + 1].adj};
     }
   };
@@ -498,11 +498,12 @@ class Driver {
   }
   /// G^a's lists into topo_ (construction; the graph does not change).
   void flatten(const AugmentedGraph& g) {
+    offset32(static_cast<std::size_t>(g.size()));  // the ids themselves fit in 32 bits
     topo_.offset.assign(static_cast<std::size_t>(g.size()) + 1, {0, 0});
     topo_.adj.clear();
     for (Index k = 0; k < g.size(); ++k) {
-      const auto& list = g.neighbours(k);
-      topo_.adj.insert(topo_.adj.end(), list.begin(), list.end());
+      for (Index b : g.neighbours(k))
+        topo_.adj.push_back(static_cast<std::uint32_t>(b));
       topo_.offset[static_cast<std::size_t>(k) + 1].adj = offset32(topo_.adj.size());
     }
   }
@@ -1251,7 +1252,7 @@ class Driver {
       // Candidates of the next round: rate changed, or a G^a-neighbour broadcast now.
       candidates_ = dirty_;
       for (Index a : firing_)
-        for (Index b : topo_.neighbours(static_cast<std::size_t>(a)))
+        for (const Index b : topo_.neighbours(static_cast<std::size_t>(a)))
           mark(candidates_, b);
       next_.clear();
       for (Index c : candidates_) {
