@@ -53,6 +53,19 @@ LadrcObserver<double> observer(double eps) {
   return LadrcObserver<double>(p);
 }
 
+/// One agent per entry of x0 with the plant p(x) = -x, b = 1.5 and the model error
+/// -1.2 x + 1.4 u (a FunctionPlant: the odeint path), eps = 0.02.
+std::vector<Agent<FunctionPlant>> function_agents(const Eigen::VectorXd& x0) {
+  std::vector<Agent<FunctionPlant>> agents;
+  for (Index i = 0; i < x0.size(); ++i)
+    agents.emplace_back(
+        "f" + std::to_string(i),
+        FunctionPlant([](double x, double) { return -x; }, 1.5,
+                      [](double x, double u, double) { return -1.2 * x + 1.4 * u; }),
+        observer(0.02), x0[i]);
+  return agents;
+}
+
 /// Example 1's plants a = -2, -3, -4, -5, b = 2, 3, 4, 5 with uncertainties drawn from `seed`:
 /// da uniform in [-0.5, 0.5] |a|, db uniform in [-0.2, 0.2] b (as examples/resource_allocation).
 std::vector<Agent<LinearPlant>> example1_agents(std::uint64_t seed, double eps) {
@@ -275,13 +288,7 @@ TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
   const Index N = r.n + r.m;
   auto run = [&](int threads, std::size_t budget, std::size_t agent_budget = 1 << 16,
                  std::uint32_t id_limit = 0) {
-    std::vector<Agent<FunctionPlant>> agents;
-    for (Index i = 0; i < r.n; ++i)
-      agents.emplace_back(
-          "f" + std::to_string(i),
-          FunctionPlant([](double x, double) { return -x; }, 1.5,
-                        [](double x, double u, double) { return -1.2 * x + 1.4 * u; }),
-          observer(0.02), r.x0[i]);
+    const auto agents = function_agents(r.x0);
     etopt::DriverOptions opt;
     opt.threads = threads;
     opt.kink_budget = budget;
@@ -344,13 +351,7 @@ TEST(DriverPhysical, KinkEpochRestartsLeaveTheResidualUpdateCountsAlone) {
   const auto r = etopt_test::random_instance(101, o);
   const Index N = r.n + r.m;
   auto run = [&](std::uint32_t id_limit) {
-    std::vector<Agent<FunctionPlant>> agents;
-    for (Index i = 0; i < r.n; ++i)
-      agents.emplace_back(
-          "f" + std::to_string(i),
-          FunctionPlant([](double x, double) { return -x; }, 1.5,
-                        [](double x, double u, double) { return -1.2 * x + 1.4 * u; }),
-          observer(0.02), r.x0[i]);
+    const auto agents = function_agents(r.x0);
     etopt::DriverOptions opt;
     opt.kink_budget = 2;
     // Agent-wise gamma: agents broadcast at instants of their own, so the counts do not all
