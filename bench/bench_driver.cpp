@@ -158,7 +158,7 @@ void run_memory(benchmark::State& state, std::size_t bytes, int chains) {
     x ^= x << 17;
     std::swap(lines[k].next, lines[x % k].next);
   }
-  std::size_t at[8];
+  std::size_t at[8] = {};
   for (int c = 0; c < chains; ++c)
     at[c] = (static_cast<std::size_t>(c) * count) / static_cast<std::size_t>(chains);
   const std::size_t steps = 1 << 16;

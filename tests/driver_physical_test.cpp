@@ -340,8 +340,8 @@ TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
   }
 }
 
-// A constraint's count of incremental residual updates (after rows_[l].size() of them the
-// residual is recomputed exactly) is kept where a real agent keeps its kink epoch. The epoch
+// A constraint's count of incremental residual updates (after as many as its row has members
+// the residual is recomputed exactly) is kept where a real agent keeps its kink epoch. The epoch
 // restarts every few batches here (id limit 3, a batch every 2 kinks); restarting it must
 // clear the real agents' epochs only, so the counts end as on a run without restarts.
 TEST(DriverPhysical, KinkEpochRestartsLeaveTheResidualUpdateCountsAlone) {
