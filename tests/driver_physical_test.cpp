@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -372,28 +373,60 @@ TEST(DriverPhysical, KinkEpochRestartsLeaveTheResidualUpdateCountsAlone) {
   EXPECT_GT(*std::max_element(ref.begin(), ref.end()), 0u) << "no incremental update to keep";
 }
 
-// The exact linear path restarts its closed form wherever the plant is stopped, so results
-// depend on the budget in the last bits only - and never on the thread count.
-TEST(DriverPhysical, ExactPathBatchesDoNotDependOnTheThreadCount) {
-  auto run = [&](int threads, std::size_t budget) {
+// The exact linear path restarts its closed form wherever the plant is stopped. A batch that
+// the kink budget starts only works off the logged kinks (the plants stay at their last
+// kink), so only kinks, samples, timed changes and t_end stop a plant: results do not depend
+// on the budgets either, to the last bit (they did in the last bits while every batch also
+// advanced its agents to the batch's time).
+TEST(DriverPhysical, ExactPathResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
+  // A sparse problem with agent-wise gamma: agents kink at instants of their own, so a batch
+  // finds most of its agents' last kinks before the batch's time.
+  const auto r = etopt_test::random_instance(11);
+  const Index N = r.n + r.m;
+  const auto tp =
+      etopt_test::heterogeneous(5, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()), 0.3, 0.9, 0.15);
+  auto run = [&](int threads, std::size_t budget, std::size_t agent_budget) {
+    std::vector<Agent<LinearPlant>> agents;
+    for (Index i = 0; i < r.n; ++i)
+      agents.emplace_back("l" + std::to_string(i),
+                          LinearPlant(-1.0 - 0.25 * static_cast<double>(i % 4), 1.5, 0.3, -0.2),
+                          observer(0.02), r.x0[i]);
     etopt::DriverOptions opt;
     opt.threads = threads;
     opt.kink_budget = budget;
-    auto d = example1_driver(opt);
+    opt.agent_kink_budget = agent_budget;
+    Driver<LinearPlant> d(r.problem(), r.graph, Trigger<double>(tp, N), agents, opt);
     Recorder rec;
-    d.run(3.0, 1.0, rec);
-    Eigen::Matrix<double, 4, 3> z;
-    for (Index i = 0; i < 4; ++i) {
+    rec.keep_samples = true;
+    d.run(2.0, 0.5, rec);
+    for (Index i = 0; i < r.n; ++i)
       EXPECT_TRUE(d.agent(i).exact());
-      for (int c = 0; c < 3; ++c)
-        z(i, c) = d.agent(i).state()[static_cast<std::size_t>(c)];
-    }
-    return z;
+    return rec;
   };
-  const auto one = run(1, 3);
-  EXPECT_EQ(one, run(2, 3));
-  EXPECT_EQ(one, run(3, 3));
-  EXPECT_LT((one - run(1, std::size_t{1} << 16)).cwiseAbs().maxCoeff(), 1e-12);
+  const auto ref = run(1, std::size_t{1} << 16, 64);
+  ASSERT_EQ(ref.samples.size(), 5u);
+  for (const auto& [threads, budget, agent_budget] :
+       std::vector<std::tuple<int, std::size_t, std::size_t>>{{2, std::size_t{1} << 16, 64},
+                                                              {1, 3, 64},
+                                                              {2, 3, 64},
+                                                              {3, 1, 64},
+                                                              {1, 1 << 16, 2},
+                                                              {2, 7, 3}}) {
+    const auto other = run(threads, budget, agent_budget);
+    EXPECT_GT(other.broadcasts.size(), 20 * std::min<std::size_t>(budget, 100))
+        << "too few kinks to batch";
+    ASSERT_EQ(other.broadcasts.size(), ref.broadcasts.size());
+    ASSERT_EQ(other.samples.size(), ref.samples.size());
+    for (std::size_t k = 0; k < ref.samples.size(); ++k)
+      for (Index i = 0; i < r.n; ++i) {
+        const auto &a = ref.samples[k][i], &b = other.samples[k][i];
+        EXPECT_EQ(a.x, b.x) << threads << " threads, budget " << budget << ", agent budget "
+                            << agent_budget << ", sample " << k << ", agent " << i;
+        EXPECT_EQ(a.e_hat, b.e_hat);
+        EXPECT_EQ(a.ebar_hat, b.ebar_hat);
+        EXPECT_EQ(a.u, b.u);
+      }
+  }
 }
 
 // On a dense problem every agent kinks at every instant; agent_kink_budget, not kink_budget,

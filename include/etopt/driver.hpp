@@ -412,7 +412,7 @@ class Driver {
     if (options_.physical) {
       finish_batch();
       if (!kink_log_.empty()) {  // (not after run()'s own catch-ups)
-        start_batch(t);
+        start_batch(t, false);
         finish_batch();
       }
       auto st = a.advance_to(t);
@@ -697,7 +697,7 @@ class Driver {
       auto& h = join_batch(a);
       ++h.kinks;
       kink_log_.push_back(LoggedKink{{t, ag.y(t), r}, static_cast<std::uint32_t>(a)});
-      if (kink_log_.size() >= kink_budget_ || h.kinks >= agent_kink_budget_) start_batch(t);
+      if (kink_log_.size() >= kink_budget_ || h.kinks >= agent_kink_budget_) start_batch(t, false);
     } else {
       auto& v = virt_[static_cast<std::size_t>(a - n())];
       if (v.rate() != r) v.set_rate(t, r);
@@ -816,7 +816,7 @@ class Driver {
     for (Index a : agents)
       join_batch(a);
     if (phys_dirty_.empty()) return;
-    start_batch(t);
+    start_batch(t, true);
     finish_batch();
   }
 
@@ -832,13 +832,16 @@ class Driver {
     return h;
   }
   /// The kink budget is spent (or a catch-up needs the plants): the log and its agents go to
-  /// a batch that brings their plants to t, run by the pool's workers while this thread goes
-  /// on with the optimisation layer (which never reads the plants). This thread only swaps
-  /// two lists with the batch's; a worker groups the log by agent (group_batch(), the batch's
+  /// a batch that brings their plants through their kinks - and, with to_t (a catch-up), on
+  /// to t; a budget's batch leaves each plant at its last kink, so that only kinks, samples,
+  /// timed changes and t_end stop a plant and the exact path's results do not depend on the
+  /// budgets (the odeint path's do not either way) - run by the pool's workers while this thread
+  /// goes on with the optimisation layer (which never reads the plants). This thread only swaps two
+  /// lists with the batch's; a worker groups the log by agent (group_batch(), the batch's
   /// prologue), then each agent's kinks are worked off in order. Without workers the batch
   /// runs here and now. Either way its failures surface at the next catch-up of any kind
   /// (finish_batch), so outputs, failures included, do not depend on the thread count.
-  void start_batch(double t) {
+  void start_batch(double t, bool to_t) {
     finish_batch();
     batch_log_.clear();  // grouped by the previous batch; both logs keep their memory
     kink_log_.swap(batch_log_);
@@ -851,6 +854,7 @@ class Driver {
     next_id(
         kink_epoch_, [](auto& h) { h.per.kink_epoch = 0; }, static_cast<std::size_t>(n()));
     batch_t_ = t;
+    batch_to_t_ = to_t;
     // Dense batches (8 or more kinks per agent: every agent kinks at every instant) are worked
     // off in log order, by parts of the agents, without grouping: their log is read P times
     // but no grouped copy is written (on this VM a fresh page costs more than the grouping
@@ -867,7 +871,8 @@ class Driver {
     pool_->start([this] { group_batch(); }, batch_agents_.size(),
                  [this](std::size_t k) { run_batch_agent(k); });
   }
-  /// Item k of a sparse batch: agent batch_agents_[k] through its grouped kinks to batch_t_.
+  /// Item k of a sparse batch: agent batch_agents_[k] through its grouped kinks (to batch_t_
+  /// if batch_to_t_).
   void run_batch_agent(std::size_t k) {
     // The batch walks agents in memory order, but each one's propagator or stepper is a heap
     // block of its own: at n = 1e5 a DRAM miss unless asked for ahead (the agent's own lines
@@ -877,11 +882,15 @@ class Driver {
     if (k + 8 < count) agents_[static_cast<std::size_t>(batch_agents_[k + 8])].prefetch_physical();
     if (k + 4 < count) agents_[static_cast<std::size_t>(batch_agents_[k + 4])].prefetch_boxed();
     const auto* kinks = batch_grouped_.get();
-    agents_[static_cast<std::size_t>(batch_agents_[k])].advance_through(
-        kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1], batch_t_);
+    auto& agent = agents_[static_cast<std::size_t>(batch_agents_[k])];
+    if (batch_to_t_)
+      agent.advance_through(kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1], batch_t_);
+    else
+      agent.apply_kinks(kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1]);
   }
   /// Part r of a dense batch: the kinks of agents [n r / P, n (r + 1) / P) in log order, then
-  /// those of the batch's agents to batch_t_ - per agent the operations of a grouped batch.
+  /// (if batch_to_t_) those of the batch's agents to batch_t_ - per agent the operations of a
+  /// grouped batch.
   void run_batch_part(std::size_t r) {
     const auto parts = static_cast<Index>(batch_parts_), rr = static_cast<Index>(r);
     const auto lo = static_cast<std::uint32_t>(n() * rr / parts);
@@ -890,6 +899,7 @@ class Driver {
       if (e.agent - lo < hi - lo) agents_[e.agent].apply_kinks(&e.kink, &e.kink + 1);
     const auto first = std::lower_bound(batch_agents_.begin(), batch_agents_.end(), Index{lo});
     const auto last = std::lower_bound(first, batch_agents_.end(), Index{hi});
+    if (!batch_to_t_) return;
     for (auto it = first; it != last; ++it)  // (nothing is queued on the agents themselves)
       agents_[static_cast<std::size_t>(*it)].advance_to(batch_t_);
   }
@@ -1662,6 +1672,7 @@ class Driver {
   std::vector<std::uint32_t> batch_slot_;                  ///< agent -> its batch position
   detail::SweepSort batch_sort_;
   double batch_t_ = 0.0;
+  bool batch_to_t_ = true;       ///< a catch-up's batch: its agents' plants to batch_t_
   std::size_t batch_parts_ = 1;  ///< a dense batch's parts (run_batch_part())
   std::optional<KktSolution> optimum_;
 };
