@@ -17,6 +17,7 @@
 // --tiny registers every case at a tiny size with one iteration (the bench_smoke ctest).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -173,6 +174,57 @@ void run_memory(benchmark::State& state, std::size_t bytes, int chains) {
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// What a second cold line costs next to the first: a chain of dependent loads through the
+// 4 KiB pages of `bytes` in a random cycle (Sattolo, fixed seed), each step reading the first
+// line of a page and then, at an address that load gave, `second`: 0 nothing more, 1 the
+// adjacent line, 2 a line in the middle of the same page, 3 the first line of another random
+// page; the next step depends on that read. Counter s_per_step. On this VM (bench/README.md)
+// a new page costs about twice a new line of a page already touched, and the lines right
+// after a missed one come almost free - so it is distinct pages, not lines, that a layout
+// has to save.
+void run_memory_second(benchmark::State& state, std::size_t bytes, int second) {
+  constexpr std::size_t kWords = 4096 / sizeof(std::uint64_t);
+  struct alignas(4096) Page {
+    std::uint64_t w[kWords];
+  };
+  const std::size_t count = bytes / sizeof(Page);
+  std::vector<Page> pages(count);
+  std::vector<std::uint64_t> next(count), other(count);
+  for (std::size_t k = 0; k < count; ++k)
+    next[k] = other[k] = k;
+  std::uint64_t x = 0x9e3779b97f4a7c15ULL;
+  auto draw = [&x] {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    return x;
+  };
+  for (std::size_t k = count - 1; k > 0; --k)  // Sattolo: one cycle through every page
+    std::swap(next[k], next[draw() % k]);
+  for (std::size_t k = count - 1; k > 0; --k)  // Fisher-Yates: the other page of each
+    std::swap(other[k], other[draw() % (k + 1)]);
+  const std::uint64_t offset = second == 1 ? 8 : 8 * 33;  // words: line 1 or line 33
+  for (std::size_t k = 0; k < count; ++k) {
+    std::fill(std::begin(pages[k].w), std::end(pages[k].w), std::uint64_t{0});
+    pages[k].w[0] = next[k];
+    pages[k].w[1] = second == 3 ? other[k] * kWords + 2 : k * kWords + offset;  // (word 2: 0)
+  }
+  const std::uint64_t* words = pages.front().w;
+  std::uint64_t at = 0;
+  const std::size_t steps = 1 << 15;
+  for (auto _ : state) {
+    for (std::size_t s = 0; s < steps; ++s) {
+      const std::uint64_t* p = words + at * kWords;
+      const std::uint64_t n = p[0];
+      at = second == 0 ? n : n + words[p[1]];  // words[p[1]] is 0, read after p's line
+    }
+    benchmark::DoNotOptimize(at);
+  }
+  state.counters["s_per_step"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(steps),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 void add(const std::string& impl, const Case& c, bool tiny) {
   auto* b = impl == "B" ? benchmark::RegisterBenchmark(name_of(impl, c).c_str(), run_baseline, c)
                         : benchmark::RegisterBenchmark(name_of(impl, c).c_str(), run_driver, c);
@@ -194,6 +246,13 @@ void register_all(bool tiny) {
       auto* b = benchmark::RegisterBenchmark(name.c_str(), run_memory, mib << 20, chains);
       if (tiny) b->Iterations(1);
     }
+  for (int second : {0, 1, 2, 3}) {
+    static const char* what[] = {"none", "adjacent_line", "same_page", "other_page"};
+    const std::size_t mib = tiny ? 1 : 160;
+    const std::string name = "memory_second/MiB:" + std::to_string(mib) + "/read:" + what[second];
+    auto* b = benchmark::RegisterBenchmark(name.c_str(), run_memory_second, mib << 20, second);
+    if (tiny) b->Iterations(1);
+  }
   const Physical all[] = {Physical::off, Physical::odeint, Physical::exact};
   // W1, W2: full size.
   for (const char* w : {"W1", "W2"})
