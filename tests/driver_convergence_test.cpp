@@ -106,4 +106,77 @@ TEST(ConvergenceHeterogeneous, DecentralizedWithHeterogeneousGammaAlsoConverges)
   std::printf("  heterogeneous: worst max|y - y*| = %.2e\n", worst);
 }
 
+// The driver stores its lists with agent i and constraint i side by side and the longer kind's
+// rest after them (Driver::Topology): problems with more rows than agents and with far fewer
+// exercise both rests. Each must reach the dense KKT optimum, optimisation layer alone and with
+// closed-form plants.
+TEST(ConvergenceShapes, MoreRowsThanAgentsAndFarFewerReachTheKktOptimum) {
+  struct Shape {
+    Index n;
+    std::vector<Eigen::Triplet<double>> entries;
+    std::vector<double> d;
+    Index independent;  ///< rows 0 .. independent - 1 have full rank (slowest_rate needs it)
+  };
+  const std::vector<Shape> shapes = {
+      // n = 4, m = 5, rank 3: rows 3 and 4 repeat row 0 and add rows 0 and 1
+      {4,
+       {{0, 0, 1},
+        {0, 1, 1},
+        {1, 1, 1},
+        {1, 2, 1},
+        {2, 2, 1},
+        {2, 3, 1},
+        {3, 0, 2},
+        {3, 1, 2},
+        {4, 0, 1},
+        {4, 1, 2},
+        {4, 2, 1}},
+       {1, 1, 1, 2, 2},
+       3},
+      // n = 7, m = 2: two balances over overlapping groups
+      {7,
+       {{0, 0, 1}, {0, 1, 1}, {0, 2, 1}, {0, 3, 1}, {1, 3, 1}, {1, 4, 1}, {1, 5, 1}, {1, 6, 1}},
+       {2, 1.5},
+       2},
+  };
+  for (const auto& shape : shapes) {
+    const Index n = shape.n, m = static_cast<Index>(shape.d.size());
+    etopt::SparseMatrix C(m, n);
+    C.setFromTriplets(shape.entries.begin(), shape.entries.end());
+    std::vector<double> a, b, curvature;
+    std::vector<etopt::Cost> costs;
+    for (Index i = 0; i < n; ++i) {
+      a.push_back(0.3 + 0.1 * static_cast<double>(i));
+      b.push_back(0.2 * static_cast<double>(i % 3) - 0.2);
+      curvature.push_back(2.0 * a.back());
+      costs.push_back(etopt::Cost::quadratic(a.back(), b.back()));
+    }
+    const Eigen::VectorXd d = Eigen::Map<const Eigen::VectorXd>(shape.d.data(), m);
+    const Eigen::VectorXd truth = etopt_test::dense_kkt(a, b, Eigen::MatrixXd(C), d);
+    std::vector<std::pair<Index, Index>> edges;
+    for (Index i = 0; i < n; ++i)
+      for (Index j = i + 1; j < n; ++j)
+        edges.emplace_back(i, j);
+    const etopt::Graph graph(n, edges);
+    const Eigen::MatrixXd basis = Eigen::MatrixXd(C).topRows(shape.independent);
+    // (the repeated rows scale C down - C' = C / sqrt(rho(C^T C)) - so the flow of the full C
+    // is slower than that of its basis: five times the battery's horizon)
+    const double t_end = 150.0 / etopt_test::slowest_rate(curvature, basis) + 5.0;
+    for (bool physical : {false, true}) {
+      etopt::Problem problem(costs, C, d);
+      const auto tp =
+          Trigger<double>::automatic(TriggerRule::decentralized, n + m,
+                                     etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
+      auto opt = physical ? etopt::DriverOptions{} : etopt_test::optimisation_only();
+      Driver<LinearPlant> d_run(std::move(problem), graph, Trigger<double>(tp, n + m),
+                                etopt_test::plain_agents(Eigen::VectorXd::Zero(n)), opt);
+      etopt::NullObserver quiet;
+      d_run.run(t_end, 0.0, quiet);
+      for (Index i = 0; i < n; ++i)
+        EXPECT_NEAR(d_run.sample(i, t_end).y, truth[i], 1e-6)
+            << "n = " << n << ", m = " << m << ", physical " << physical << ", agent " << i;
+    }
+  }
+}
+
 }  // namespace

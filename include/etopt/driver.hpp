@@ -471,21 +471,42 @@ class Driver {
   };
   /// Every id's two lists (CSR, so that a broadcast does not chase a heap block per list): its
   /// constraint entries - a real agent's (row l, c_li), a constraint's (agent i, c_li) - and
-  /// its neighbours in the augmented graph G^a. Both lists' offsets of id k sit side by side
+  /// its neighbours in the augmented graph G^a. Both lists' offsets of an id sit side by side
   /// (32-bit, one record per id), so that a broadcast reads one offset line for its agents
-  /// where three arrays had one each.
+  /// where three arrays had one each. Records and lists are stored by slot, not by id: agent i
+  /// and constraint i side by side (slots 2 i, 2 i + 1 for i < min(n, m), the longer kind's
+  /// rest after them), so that where row l involves agents near l (chains, banded problems) a
+  /// broadcast's agents and rows share their offset line and the pages of their lists.
   struct Topology {
     struct Offsets {
       std::uint32_t list, adj;
     };
-    std::vector<Offsets> offset;     ///< n + m + 1 records
-    std::vector<Entry> entries;      ///< the real agents' lists, then the constraints'
-    std::vector<std::uint32_t> adj;  ///< G^a's lists (ids below n + m, checked by offset32)
-    Range<Entry> list(std::size_t k) const noexcept {
-      return {entries.data() + offset[k].list, entries.data() + offset[k + 1].list};
+    std::vector<Offsets> offset;     ///< n + m + 1 records, by slot
+    std::vector<Entry> entries;      ///< the lists, by slot
+    std::vector<std::uint32_t> adj;  ///< G^a's lists, by slot (ids below n + m: offset32)
+    std::size_t n = 0, pairs = 0;    ///< real agents; min(n, m)
+
+    void shape(std::size_t agents, std::size_t rows) noexcept {
+      n = agents;
+      pairs = std::min(agents, rows);
     }
+    /// Slot of real agent i, of constraint l, of id k; the id in slot s.
+    std::size_t agent_slot(std::size_t i) const noexcept { return i < pairs ? 2 * i : pairs + i; }
+    std::size_t row_slot(std::size_t l) const noexcept { return l < pairs ? 2 * l + 1 : pairs + l; }
+    std::size_t slot(std::size_t k) const noexcept {
+      return k < n ? agent_slot(k) : row_slot(k - n);
+    }
+    std::size_t id(std::size_t s) const noexcept {
+      if (s < 2 * pairs) return s % 2 == 0 ? s / 2 : n + s / 2;
+      return pairs < n ? s - pairs : n + (s - pairs);  // only the longer kind has a rest
+    }
+    Range<Entry> at_slot(std::size_t s) const noexcept {
+      return {entries.data() + offset[s].list, entries.data() + offset[s + 1].list};
+    }
+    Range<Entry> list(std::size_t k) const noexcept { return at_slot(slot(k)); }
     Range<std::uint32_t> neighbours(std::size_t k) const noexcept {
-      return {adj.data() + offset[k].adj, adj.data() + offset[k + 1].adj};
+      const std::size_t s = slot(k);
+      return {adj.data() + offset[s].adj, adj.data() + offset[s + 1].adj};
     }
   };
   /// A 32-bit offset, or invalid_model if a list array outgrows it.
@@ -499,19 +520,22 @@ class Driver {
   /// G^a's lists into topo_ (construction; the graph does not change).
   void flatten(const AugmentedGraph& g) {
     offset32(static_cast<std::size_t>(g.size()));  // the ids themselves fit in 32 bits
+    topo_.shape(static_cast<std::size_t>(problem_.n()), static_cast<std::size_t>(problem_.m()));
     topo_.offset.assign(static_cast<std::size_t>(g.size()) + 1, {0, 0});
     topo_.adj.clear();
-    for (Index k = 0; k < g.size(); ++k) {
-      for (Index b : g.neighbours(k))
+    for (std::size_t s = 0; s < static_cast<std::size_t>(g.size()); ++s) {
+      for (Index b : g.neighbours(static_cast<Index>(topo_.id(s))))
         topo_.adj.push_back(static_cast<std::uint32_t>(b));
-      topo_.offset[static_cast<std::size_t>(k) + 1].adj = offset32(topo_.adj.size());
+      topo_.offset[s + 1].adj = offset32(topo_.adj.size());
     }
   }
   /// Real agent i's (row, c_li) entries.
-  Range<Entry> cols(Index i) const noexcept { return topo_.list(static_cast<std::size_t>(i)); }
+  Range<Entry> cols(Index i) const noexcept {
+    return topo_.at_slot(topo_.agent_slot(static_cast<std::size_t>(i)));
+  }
   /// Constraint l's (agent, c_li) entries.
   Range<Entry> rows(Index l) const noexcept {
-    return topo_.list(static_cast<std::size_t>(n() + l));
+    return topo_.at_slot(topo_.row_slot(static_cast<std::size_t>(l)));
   }
 
   static std::string num(double v) {
@@ -601,7 +625,7 @@ class Driver {
           if (it.value() != 0.0 && agent_active(it.col()))
             f(l, static_cast<std::size_t>(it.col()), it.value());
     };
-    // Counts first: a real agent's entries at [off[i], off[i + 1]), then the constraints'.
+    // Counts by id first, then the offsets by slot (Topology).
     std::vector<std::size_t> count(nn + mm, 0);
     each_entry([&](std::size_t l, std::size_t i, double) {
       ++count[i];
@@ -609,12 +633,12 @@ class Driver {
     });
     std::size_t total = 0;
     off[0].list = 0;
-    for (std::size_t k = 0; k < nn + mm; ++k)
-      off[k + 1].list = offset32(total += count[k]);
+    for (std::size_t s = 0; s < nn + mm; ++s)
+      off[s + 1].list = offset32(total += count[topo_.id(s)]);
     topo_.entries.assign(total, {0, 0.0});
     std::vector<std::uint32_t> fill(nn + mm);
     for (std::size_t k = 0; k < nn + mm; ++k)
-      fill[k] = off[k].list;
+      fill[k] = off[topo_.slot(k)].list;
     each_entry([&](std::size_t l, std::size_t i, double c) {
       topo_.entries[fill[nn + l]++] = {static_cast<Index>(i), c};
       topo_.entries[fill[i]++] = {static_cast<Index>(l), c};
