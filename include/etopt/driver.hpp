@@ -1031,7 +1031,7 @@ class Driver {
     // 8-byte stores and one 16-byte load, a failed store forwarding at every agent of a
     // dense instant (~8 % of W2 exact's samples on the instruction after it).
     Rescheduled(Index i, double k) noexcept : id(i), key(k) {}
-    Index id;
+    Index id;    ///< the agent's queue slot (queue_slot())
     double key;  ///< +inf: out of the queue
   };
   /// The next instant of agent a from t0, +inf for none (inactive, or no root before the
@@ -1131,8 +1131,8 @@ class Driver {
     if (!trigger_.uses_threshold_family()) return;
     rescheduled_.clear();
     for (Index a = 0; a < n() + m(); ++a)
-      if (!queue_.contains(static_cast<std::size_t>(a)))
-        rescheduled_.emplace_back(a, next_key(a, t_));
+      if (!queue_.contains(queue_slot(a)))
+        rescheduled_.emplace_back(static_cast<Index>(queue_slot(a)), next_key(a, t_));
     queue_all_keys();
   }
   /// After an all-agent broadcast at t: schedule the next instant(s).
@@ -1142,7 +1142,7 @@ class Driver {
     if (trigger_.uses_threshold_family()) {
       rescheduled_.clear();
       for (Index a = 0; a < nn + mm; ++a)
-        rescheduled_.emplace_back(a, next_key(a, t));
+        rescheduled_.emplace_back(static_cast<Index>(queue_slot(a)), next_key(a, t));
       queue_all_keys();
       return;
     }
@@ -1233,8 +1233,11 @@ class Driver {
     // Every agent due by T + tol: one by one while few (sparse problems: one or two per
     // instant), the rest at once (uniform gamma: all of them), in no particular order.
     while (firing_.size() < kFewPops && !queue_.empty() && queue_.top_key() <= T + tol)
-      firing_.push_back(static_cast<Index>(queue_.pop()));
+      firing_.push_back(static_cast<Index>(topo_.id(queue_.pop())));
+    const std::size_t popped = firing_.size();
     queue_.pop_upto(T + tol, firing_);
+    for (std::size_t k = popped; k < firing_.size(); ++k)
+      firing_[k] = static_cast<Index>(topo_.id(static_cast<std::size_t>(firing_[k])));
     for (Index a : firing_)
       hot_[static_cast<std::size_t>(a)].cause = BroadcastCause::threshold;
     sort_unique_(firing_);
@@ -1313,9 +1316,9 @@ class Driver {
     for (Index a : touched_) {
       const double t = next_key(a, T);
       if (at_once)
-        rescheduled_.emplace_back(a, t);
+        rescheduled_.emplace_back(static_cast<Index>(queue_slot(a)), t);
       else
-        queue_.set(static_cast<std::size_t>(a), t);
+        queue_.set(queue_slot(a), t);
     }
     if (at_once) queue_.update_all(rescheduled_);
   }
@@ -1597,7 +1600,10 @@ class Driver {
   std::vector<AgentType> agents_;
   DriverOptions options_;
   std::vector<VirtualAgent<double>> virt_;
+  /// Keyed by slot (Topology), so that agent i's and constraint i's leaves are siblings and a
+  /// broadcast's agents and rows share the lines of their paths.
   detail::EventTree queue_;
+  std::size_t queue_slot(Index a) const noexcept { return topo_.slot(static_cast<std::size_t>(a)); }
   std::vector<std::string> warnings_;
   double gamma_bound_ = 0.0, kappa_bound_ = 0.0;
 

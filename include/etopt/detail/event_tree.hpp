@@ -8,7 +8,8 @@
 // unrelated places, each one a path of cache misses of its own. Here id k's key is leaf k: the
 // eight keys of ids 8j .. 8j + 7 fill one 64-byte line, and the winners (least key, its id) of
 // four sibling groups fill the line of their parent's group, so an agent, its neighbours and
-// their constraints (ids in the same few groups) share the lines of their paths. No position
+// their constraints (ids in the same few groups: the driver keys the tree by Topology's slots,
+// agent i next to constraint i) share the lines of their paths. No position
 // index either: a key is found by its id. A change walks up from its leaf and stops where a
 // winner does not change (most changes of a non-least key stop at the first level).
 #pragma once
