@@ -106,11 +106,12 @@ TEST(ConvergenceHeterogeneous, DecentralizedWithHeterogeneousGammaAlsoConverges)
   std::printf("  heterogeneous: worst max|y - y*| = %.2e\n", worst);
 }
 
-// The driver stores its lists with agent i and constraint i side by side and the longer kind's
-// rest after them (Driver::Topology): problems with more rows than agents and with far fewer
-// exercise both rests. Each must reach the dense KKT optimum, optimisation layer alone and with
-// closed-form plants.
-TEST(ConvergenceShapes, MoreRowsThanAgentsAndFarFewerReachTheKktOptimum) {
+// The driver stores its lists and queue with agent i and constraint i side by side and the
+// longer kind's rest after them (Driver::Topology) where rows are about as many as agents, and
+// in id order where a few rows couple many agents: more rows than agents (a constraints' rest),
+// somewhat fewer (an agents' rest) and far fewer (no pairs) exercise the three maps. Each must
+// reach the dense KKT optimum, optimisation layer alone and with closed-form plants.
+TEST(ConvergenceShapes, MoreRowsThanAgentsFewerAndFarFewerReachTheKktOptimum) {
   struct Shape {
     Index n;
     std::vector<Eigen::Triplet<double>> entries;
@@ -133,6 +134,8 @@ TEST(ConvergenceShapes, MoreRowsThanAgentsAndFarFewerReachTheKktOptimum) {
         {4, 2, 1}},
        {1, 1, 1, 2, 2},
        3},
+      // n = 5, m = 3: a chain with a gap
+      {5, {{0, 0, 1}, {0, 1, 1}, {1, 2, 1}, {1, 3, 1}, {2, 3, 1}, {2, 4, 1}}, {1, 1, 1}, 3},
       // n = 7, m = 2: two balances over overlapping groups
       {7,
        {{0, 0, 1}, {0, 1, 1}, {0, 2, 1}, {0, 3, 1}, {1, 3, 1}, {1, 4, 1}, {1, 5, 1}, {1, 6, 1}},

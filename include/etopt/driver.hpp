@@ -484,22 +484,27 @@ class Driver {
     std::vector<Offsets> offset;     ///< n + m + 1 records, by slot
     std::vector<Entry> entries;      ///< the lists, by slot
     std::vector<std::uint32_t> adj;  ///< G^a's lists, by slot (ids below n + m: offset32)
-    std::size_t n = 0, pairs = 0;    ///< real agents; min(n, m)
+    std::size_t n = 0, pairs = 0;    ///< real agents; interleaved pairs (0: ids are slots)
 
+    /// Pairs min(n, m) where rows are about as many as agents (chains, banded problems: row l
+    /// near agent l), none where a few rows couple many agents (balances: nothing to pair, and
+    /// dense instants then map no ids).
     void shape(std::size_t agents, std::size_t rows) noexcept {
       n = agents;
-      pairs = std::min(agents, rows);
+      pairs = 2 * rows >= agents ? std::min(agents, rows) : 0;
     }
-    /// Slot of real agent i, of constraint l, of id k; the id in slot s.
+    /// Slot of real agent i, of constraint l, of id k; the id in slot s. Agents past the pairs
+    /// follow them (pairs + i), then the constraints past them (n + l).
     std::size_t agent_slot(std::size_t i) const noexcept { return i < pairs ? 2 * i : pairs + i; }
-    std::size_t row_slot(std::size_t l) const noexcept { return l < pairs ? 2 * l + 1 : pairs + l; }
+    std::size_t row_slot(std::size_t l) const noexcept { return l < pairs ? 2 * l + 1 : n + l; }
     std::size_t slot(std::size_t k) const noexcept {
       return k < n ? agent_slot(k) : row_slot(k - n);
     }
     std::size_t id(std::size_t s) const noexcept {
       if (s < 2 * pairs) return s % 2 == 0 ? s / 2 : n + s / 2;
-      return pairs < n ? s - pairs : n + (s - pairs);  // only the longer kind has a rest
+      return s < pairs + n ? s - pairs : s;
     }
+    bool identity() const noexcept { return pairs == 0; }
     Range<Entry> at_slot(std::size_t s) const noexcept {
       return {entries.data() + offset[s].list, entries.data() + offset[s + 1].list};
     }
@@ -1236,8 +1241,9 @@ class Driver {
       firing_.push_back(static_cast<Index>(topo_.id(queue_.pop())));
     const std::size_t popped = firing_.size();
     queue_.pop_upto(T + tol, firing_);
-    for (std::size_t k = popped; k < firing_.size(); ++k)
-      firing_[k] = static_cast<Index>(topo_.id(static_cast<std::size_t>(firing_[k])));
+    if (!topo_.identity())
+      for (std::size_t k = popped; k < firing_.size(); ++k)
+        firing_[k] = static_cast<Index>(topo_.id(static_cast<std::size_t>(firing_[k])));
     for (Index a : firing_)
       hot_[static_cast<std::size_t>(a)].cause = BroadcastCause::threshold;
     sort_unique_(firing_);
