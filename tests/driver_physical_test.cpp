@@ -280,6 +280,21 @@ TEST(DriverPhysical, NonlinearPlantWithQuarticCostsConverges) {
 
 // ---- engineering properties of the physical layer ----------------------------------------------
 
+/// Both runs broadcast as often and every sample of every real agent is bit-identical.
+void expect_same_run(const Recorder& ref, const Recorder& other, Index n, const std::string& what) {
+  ASSERT_EQ(other.broadcasts.size(), ref.broadcasts.size()) << what;
+  ASSERT_EQ(other.samples.size(), ref.samples.size()) << what;
+  for (std::size_t k = 0; k < ref.samples.size(); ++k)
+    for (Index i = 0; i < n; ++i) {
+      const auto &a = ref.samples[k][i], &b = other.samples[k][i];
+      EXPECT_EQ(a.x, b.x) << what << ", sample " << k << ", agent " << i;
+      EXPECT_EQ(a.e_hat, b.e_hat) << what;
+      EXPECT_EQ(a.ebar_hat, b.ebar_hat) << what;
+      EXPECT_EQ(a.u, b.u) << what;
+      EXPECT_EQ(a.y, b.y) << what;
+    }
+}
+
 // With a small kink_budget (or agent_kink_budget) the plants are advanced in many batches,
 // which threads >= 2 run on workers while the optimisation layer goes on
 // (Driver::start_batch). On the odeint path the plant's trajectory does not depend on where it
@@ -326,18 +341,10 @@ TEST(DriverPhysical, ResultsDoNotDependOnTheThreadCountOrTheKinkBudget) {
                          {1, 5, 1 << 16, 3},
                          {2, 4, 2, 3}}) {
     const auto other = run(threads, budget, agent_budget, id_limit);
-    ASSERT_EQ(other.broadcasts.size(), ref.broadcasts.size());
-    ASSERT_EQ(other.samples.size(), ref.samples.size());
-    for (std::size_t k = 0; k < ref.samples.size(); ++k)
-      for (Index i = 0; i < r.n; ++i) {
-        const auto &a = ref.samples[k][i], &b = other.samples[k][i];
-        EXPECT_EQ(a.x, b.x) << threads << " threads, budget " << budget << ", agent budget "
-                            << agent_budget << ", id limit " << id_limit;
-        EXPECT_EQ(a.e_hat, b.e_hat);
-        EXPECT_EQ(a.ebar_hat, b.ebar_hat);
-        EXPECT_EQ(a.u, b.u);
-        EXPECT_EQ(a.y, b.y);
-      }
+    expect_same_run(ref, other, r.n,
+                    std::to_string(threads) + " threads, budget " + std::to_string(budget) +
+                        ", agent budget " + std::to_string(agent_budget) + ", id limit " +
+                        std::to_string(id_limit));
   }
 }
 
@@ -415,17 +422,9 @@ TEST(DriverPhysical, ExactPathResultsDoNotDependOnTheThreadCountOrTheKinkBudget)
     const auto other = run(threads, budget, agent_budget);
     EXPECT_GT(other.broadcasts.size(), 20 * std::min<std::size_t>(budget, 100))
         << "too few kinks to batch";
-    ASSERT_EQ(other.broadcasts.size(), ref.broadcasts.size());
-    ASSERT_EQ(other.samples.size(), ref.samples.size());
-    for (std::size_t k = 0; k < ref.samples.size(); ++k)
-      for (Index i = 0; i < r.n; ++i) {
-        const auto &a = ref.samples[k][i], &b = other.samples[k][i];
-        EXPECT_EQ(a.x, b.x) << threads << " threads, budget " << budget << ", agent budget "
-                            << agent_budget << ", sample " << k << ", agent " << i;
-        EXPECT_EQ(a.e_hat, b.e_hat);
-        EXPECT_EQ(a.ebar_hat, b.ebar_hat);
-        EXPECT_EQ(a.u, b.u);
-      }
+    expect_same_run(ref, other, r.n,
+                    std::to_string(threads) + " threads, budget " + std::to_string(budget) +
+                        ", agent budget " + std::to_string(agent_budget));
   }
 }
 
