@@ -17,7 +17,6 @@
 // --tiny registers every case at a tiny size with one iteration (the bench_smoke ctest).
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -139,6 +138,26 @@ void run_propagate(benchmark::State& state, bool spectral) {
   }
 }
 
+/// The memory cases' fixed-seed generator (xorshift64) and the one random cycle through
+/// 0 .. count - 1 they walk (Sattolo's shuffle): next[k] is the element after k.
+struct XorShift {
+  std::uint64_t x = 0x9e3779b97f4a7c15ULL;
+  std::uint64_t operator()() noexcept {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    return x;
+  }
+};
+std::vector<std::size_t> random_cycle(std::size_t count, XorShift& draw) {
+  std::vector<std::size_t> next(count);
+  for (std::size_t k = 0; k < count; ++k)
+    next[k] = k;
+  for (std::size_t k = count - 1; k > 0; --k)
+    std::swap(next[k], next[draw() % k]);
+  return next;
+}
+
 // The machine's floor for cold lines: loads from a random cyclic permutation over `bytes`
 // (one 64-byte line per element, Sattolo's shuffle with a fixed seed, so every load misses
 // once the array is larger than the caches). chains = 1: each load's address is the previous
@@ -150,15 +169,10 @@ void run_memory(benchmark::State& state, std::size_t bytes, int chains) {
   };
   const std::size_t count = bytes / sizeof(Line);
   std::vector<Line> lines(count);
+  XorShift draw;
+  const auto next = random_cycle(count, draw);
   for (std::size_t k = 0; k < count; ++k)
-    lines[k].next = k;
-  std::uint64_t x = 0x9e3779b97f4a7c15ULL;
-  for (std::size_t k = count - 1; k > 0; --k) {  // Sattolo: one cycle through every line
-    x ^= x << 13;
-    x ^= x >> 7;
-    x ^= x << 17;
-    std::swap(lines[k].next, lines[x % k].next);
-  }
+    lines[k].next = next[k];
   std::size_t at[8] = {};
   for (int c = 0; c < chains; ++c)
     at[c] = (static_cast<std::size_t>(c) * count) / static_cast<std::size_t>(chains);
@@ -188,24 +202,16 @@ void run_memory_second(benchmark::State& state, std::size_t bytes, int second) {
     std::uint64_t w[kWords];
   };
   const std::size_t count = bytes / sizeof(Page);
-  std::vector<Page> pages(count);
-  std::vector<std::uint64_t> next(count), other(count);
+  std::vector<Page> pages(count);  // zeroed
+  XorShift draw;
+  const auto next = random_cycle(count, draw);
+  std::vector<std::size_t> other(count);
   for (std::size_t k = 0; k < count; ++k)
-    next[k] = other[k] = k;
-  std::uint64_t x = 0x9e3779b97f4a7c15ULL;
-  auto draw = [&x] {
-    x ^= x << 13;
-    x ^= x >> 7;
-    x ^= x << 17;
-    return x;
-  };
-  for (std::size_t k = count - 1; k > 0; --k)  // Sattolo: one cycle through every page
-    std::swap(next[k], next[draw() % k]);
+    other[k] = k;
   for (std::size_t k = count - 1; k > 0; --k)  // Fisher-Yates: the other page of each
     std::swap(other[k], other[draw() % (k + 1)]);
   const std::uint64_t offset = second == 1 ? 8 : 8 * 33;  // words: line 1 or line 33
   for (std::size_t k = 0; k < count; ++k) {
-    std::fill(std::begin(pages[k].w), std::end(pages[k].w), std::uint64_t{0});
     pages[k].w[0] = next[k];
     pages[k].w[1] = second == 3 ? other[k] * kWords + 2 : k * kWords + offset;  // (word 2: 0)
   }

@@ -508,7 +508,6 @@ class Driver {
     Range<Entry> at_slot(std::size_t s) const noexcept {
       return {entries.data() + offset[s].list, entries.data() + offset[s + 1].list};
     }
-    Range<Entry> list(std::size_t k) const noexcept { return at_slot(slot(k)); }
     Range<std::uint32_t> neighbours(std::size_t k) const noexcept {
       const std::size_t s = slot(k);
       return {adj.data() + offset[s].adj, adj.data() + offset[s + 1].adj};
@@ -926,9 +925,9 @@ class Driver {
     const auto hi = static_cast<std::uint32_t>(n() * (rr + 1) / parts);
     for (const auto& e : batch_log_)
       if (e.agent - lo < hi - lo) agents_[e.agent].apply_kinks(&e.kink, &e.kink + 1);
+    if (!batch_to_t_) return;
     const auto first = std::lower_bound(batch_agents_.begin(), batch_agents_.end(), Index{lo});
     const auto last = std::lower_bound(first, batch_agents_.end(), Index{hi});
-    if (!batch_to_t_) return;
     for (auto it = first; it != last; ++it)  // (nothing is queued on the agents themselves)
       agents_[static_cast<std::size_t>(*it)].advance_to(batch_t_);
   }
@@ -1613,7 +1612,7 @@ class Driver {
   std::vector<std::string> warnings_;
   double gamma_bound_ = 0.0, kappa_bound_ = 0.0;
 
-  Topology topo_;  ///< constraint lists and the augmented graph G^a, by id
+  Topology topo_;  ///< constraint lists and the augmented graph G^a, by slot
   Eigen::VectorXd d_;
   std::vector<char> agent_active_, row_active_;
 
