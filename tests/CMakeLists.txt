@@ -1,25 +1,6 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# The independent truth of test_util.hpp (dense KKT solve, slowest mode of the flow, random
-# problems, eigenvalues), compiled once instead of in every test program that includes it.
-add_library(etopt_test_support STATIC test_util.cpp)
-target_link_libraries(etopt_test_support PUBLIC etopt::etopt PRIVATE etopt_warnings)
-target_compile_options(etopt_test_support PRIVATE -Werror)
-target_include_directories(etopt_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-
-# etopt_add_test(<name> [SOURCES extra.cpp ...] [LIBS ...]): builds tests/<name>_test.cpp into
-# <name>_test with warnings as errors and registers every TEST with ctest.
-function(etopt_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
-  add_executable(${name}_test ${name}_test.cpp ${ARG_SOURCES})
-  target_link_libraries(${name}_test PRIVATE etopt::etopt etopt_test_support etopt_warnings
-                        GTest::gtest_main ${ARG_LIBS})
-  target_compile_options(${name}_test PRIVATE -Werror)
-  target_include_directories(${name}_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
-endfunction()
-
 # Every public header compiles on its own: one translation unit per header, built as part of
 # the default build (a header that misses an include breaks the build, not a test).
 # (.ci/run turns it off in its sanitizer pass: the Release pass has compiled every header.)
@@ -27,6 +8,9 @@ option(ETOPT_HEADER_CHECK "Compile every public header on its own (etopt_header_
 if(ETOPT_HEADER_CHECK)
   file(GLOB ETOPT_PUBLIC_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/include
        ${PROJECT_SOURCE_DIR}/include/etopt/*.hpp ${PROJECT_SOURCE_DIR}/include/etopt/detail/*.hpp)
+  # Not the umbrella, which only includes the others (each checked here): the package_* tests
+  # build examples/embedding/main.cpp, which includes it after <cstdio> only (19 s saved).
+  list(REMOVE_ITEM ETOPT_PUBLIC_HEADERS etopt/etopt.hpp)
   set(header_sources)
   foreach(header IN LISTS ETOPT_PUBLIC_HEADERS)
     string(MAKE_C_IDENTIFIER ${header} id)
@@ -39,13 +23,34 @@ if(ETOPT_HEADER_CHECK)
   target_compile_options(etopt_header_check PRIVATE -Werror -O0)
 endif()
 
-file(GLOB ETOPT_TEST_SOURCES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-foreach(src IN LISTS ETOPT_TEST_SOURCES)
-  string(REGEX REPLACE "_test\\.cpp$" "" name ${src})
-  if(NOT name MATCHES "^app_")
-    etopt_add_test(${name})
-  endif()
-endforeach()
+# Every unit test (tests/*_test.cpp) in one program, etopt_tests, compiled by default as one
+# translation unit: most of a test file's compile time is the library's templates (the Driver
+# for two plant kinds and several observers, Eigen, Boost.Odeint), instantiated and optimised
+# once per translation unit, so one unit instead of 17 halves the whole build (Release: 338 s
+# -> ~100 s of compile CPU for the tests; docs/reliability.md). ETOPT_UNITY_TESTS=OFF compiles
+# each file on its own (the same program and tests): quicker rebuilds while editing one test.
+# The test files share no names at namespace scope (helpers used by several go to
+# test_util.hpp), so both ways compile.
+# ETOPT_TEST_FILES (a list of file names here) builds the program from some of them only: the
+# ThreadSanitizer pass of .ci/run takes the two whose tests start threads.
+option(ETOPT_UNITY_TESTS "Compile the unit tests as one translation unit" ON)
+set(ETOPT_TEST_FILES "" CACHE STRING "Unit test files to build into etopt_tests (default: all)")
+if(ETOPT_TEST_FILES)
+  set(ETOPT_TEST_SOURCES ${ETOPT_TEST_FILES})
+else()
+  file(GLOB ETOPT_TEST_SOURCES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+endif()
+add_executable(etopt_tests ${ETOPT_TEST_SOURCES} test_util.cpp)
+target_link_libraries(etopt_tests PRIVATE etopt::etopt etopt_warnings GTest::gtest_main)
+target_compile_options(etopt_tests PRIVATE -Werror)
+target_include_directories(etopt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set_target_properties(etopt_tests PROPERTIES UNITY_BUILD ${ETOPT_UNITY_TESTS}
+                      UNITY_BUILD_BATCH_SIZE 0)
+# The independent truth of test_util.hpp (dense KKT solve, slowest mode of the flow, random
+# problems, eigenvalues: Eigen's dense decompositions) stays a translation unit of its own,
+# compiled beside the unit (one core each).
+set_source_files_properties(test_util.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+gtest_discover_tests(etopt_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # The packaging itself: install to a scratch prefix, then configure, build and run the
 # examples/embedding consumer against it with find_package(etopt).

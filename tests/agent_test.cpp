@@ -27,7 +27,7 @@ using etopt::LadrcObserver;
 using etopt::LinearPlant;
 using Obs = LadrcObserver<double>;
 
-Obs observer(double eps, double k1 = 2.0, double k2 = 1.0, double alpha = -5.0) {
+Obs ladrc(double eps, double k1 = 2.0, double k2 = 1.0, double alpha = -5.0) {
   Obs::Params p;
   p.eps = eps, p.k1 = k1, p.k2 = k2, p.alpha = alpha;
   return Obs(p);
@@ -71,7 +71,7 @@ static_assert(sizeof(Agent<LinearPlant, Obs>) <= 384,
               "Agent<LinearPlant> grew beyond six cache lines (see bench/README.md, peak RSS)");
 
 TEST(Agent, StartsAsAlgorithmOneSaysAndKeepsTheBroadcastLine) {
-  Agent<LinearPlant> a("x11", LinearPlant(-2.0, 2.0), observer(0.01), 0.4);
+  Agent<LinearPlant> a("x11", LinearPlant(-2.0, 2.0), ladrc(0.01), 0.4);
   EXPECT_EQ(a.name(), "x11");
   EXPECT_EQ(a.y(0.0), 0.4);
   EXPECT_EQ(a.tilde(), 0.4);
@@ -94,7 +94,7 @@ TEST(Agent, StartsAsAlgorithmOneSaysAndKeepsTheBroadcastLine) {
   EXPECT_DOUBLE_EQ(s[3], a.y(1.0));
   a.reset_line(1.0, 3.0);
   EXPECT_EQ(a.y(2.0), 3.0);
-  EXPECT_THROW(Agent<LinearPlant>("bad", LinearPlant(-1, 1), observer(0.01), NAN),
+  EXPECT_THROW(Agent<LinearPlant>("bad", LinearPlant(-1, 1), ladrc(0.01), NAN),
                etopt::invalid_model);
 }
 
@@ -103,7 +103,7 @@ class AgentLinear : public ::testing::TestWithParam<bool> {};
 TEST_P(AgentLinear, ClosedLoopMatchesTheMatrixExponentialAcrossKinks) {
   // GetParam(): exact_linear (closed-form propagation) or the general odeint path.
   const double a = -3.0, b = 3.0, da = 0.9, db = -0.4, eps = 0.02, k1 = 2, k2 = 1, alpha = -5;
-  Agent<LinearPlant> agent("x12", LinearPlant(a, b, da, db), observer(eps, k1, k2, alpha), 0.5);
+  Agent<LinearPlant> agent("x12", LinearPlant(a, b, da, db), ladrc(eps, k1, k2, alpha), 0.5);
   IntegratorSettings settings = tight();
   settings.exact_linear = GetParam();
   agent.enable_physical(settings, 0.0);
@@ -156,7 +156,7 @@ TEST(Agent, ManyKinksOnTheOdeintPathStayExactAndRestartWithoutRejections) {
   // (the kink excites the observer error at the time scale eps). Counted from the right-hand
   // side evaluations: every try of dopri5 costs 6 (FSAL), every restart 1.
   const double a = -1.2, b = 1.5, da = 0.2, db = 0.1, eps = 0.005, k1 = 2, k2 = 1, alpha = -5;
-  Agent<LinearPlant> agent("w2", LinearPlant(a, b, da, db), observer(eps, k1, k2, alpha), 0.3);
+  Agent<LinearPlant> agent("w2", LinearPlant(a, b, da, db), ladrc(eps, k1, k2, alpha), 0.3);
   IntegratorSettings settings;
   settings.rel_tol = settings.abs_tol = 1e-8;  // W2's tolerances
   settings.exact_linear = false;
@@ -205,9 +205,9 @@ TEST(Agent, AnObserverWithoutClosedLoopGivesTheSameTrajectory) {
   const double a = -3.0, b = 3.0, da = 0.9, db = -0.4, eps = 0.02;
   IntegratorSettings settings = tight();
   settings.exact_linear = false;
-  Agent<LinearPlant> with("a", LinearPlant(a, b, da, db), observer(eps), 0.5);
-  Agent<LinearPlant, ObserverWithoutClosedLoop> without(
-      "a", LinearPlant(a, b, da, db), ObserverWithoutClosedLoop{observer(eps)}, 0.5);
+  Agent<LinearPlant> with("a", LinearPlant(a, b, da, db), ladrc(eps), 0.5);
+  Agent<LinearPlant, ObserverWithoutClosedLoop> without("a", LinearPlant(a, b, da, db),
+                                                        ObserverWithoutClosedLoop{ladrc(eps)}, 0.5);
   with.enable_physical(settings, 0.0);
   without.enable_physical(settings, 0.0);
   for (int k = 0; k < 20; ++k) {
@@ -222,7 +222,7 @@ TEST(Agent, AnObserverWithoutClosedLoopGivesTheSameTrajectory) {
 }
 
 TEST(Agent, AnsweringTheSameTimeTwiceDoesNotStepAgain) {
-  Agent<LinearPlant> agent("x", LinearPlant(-1.0, 1.0), observer(0.05), 0.0);
+  Agent<LinearPlant> agent("x", LinearPlant(-1.0, 1.0), ladrc(0.05), 0.0);
   agent.enable_physical({}, 0.0);
   agent.set_rate(0.0, 1.0);
   const auto s1 = agent.advance_to(0.5);
@@ -237,7 +237,7 @@ TEST(Agent, AnsweringTheSameTimeTwiceDoesNotStepAgain) {
 std::pair<Agent<LinearPlant>, Agent<LinearPlant>> physical_twins(bool exact) {
   IntegratorSettings s;
   s.exact_linear = exact;
-  Agent<LinearPlant> a("x", LinearPlant(-2.0, 1.5, 0.3, -0.1), observer(0.05), 0.2);
+  Agent<LinearPlant> a("x", LinearPlant(-2.0, 1.5, 0.3, -0.1), ladrc(0.05), 0.2);
   Agent<LinearPlant> b = a;
   a.enable_physical(s, 0.0);
   b.enable_physical(s, 0.0);
@@ -313,7 +313,7 @@ TEST(Agent, NonlinearClosedLoopMatchesAnIndependentRk4) {
   FunctionPlant plant(
       p, b, [=](double x, double u, double t) { return p(x, t) + 0.3 * x + (b + db) * u; }, 1.5,
       0.25);
-  Agent<FunctionPlant> agent("nl", plant, observer(eps, k1, k2, alpha), 1.0);
+  Agent<FunctionPlant> agent("nl", plant, ladrc(eps, k1, k2, alpha), 1.0);
   agent.enable_physical(tight(), 0.0);
   const double g = -0.7;
   agent.set_rate(0.0, g);
@@ -354,7 +354,7 @@ TEST(Agent, NonFiniteStateIsReportedWithAgentAndTime) {
                       [](double x, double u, double t) {
                         return t > 0.5 ? std::numeric_limits<double>::quiet_NaN() : -x + u;
                       });
-  Agent<FunctionPlant> agent("boom", plant, observer(0.05), 0.0);
+  Agent<FunctionPlant> agent("boom", plant, ladrc(0.05), 0.0);
   agent.enable_physical({}, 0.0);
   agent.set_rate(0.0, 1.0);
   try {

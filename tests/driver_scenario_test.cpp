@@ -26,11 +26,9 @@ using etopt::LinearPlant;
 using etopt::ScenarioChange;
 using etopt::Trigger;
 using etopt::TriggerRule;
+using etopt_test::contains;
+using etopt_test::invalid_model_message;
 using etopt_test::Recorder;
-
-bool contains(const std::string& s, const std::string& part) {
-  return s.find(part) != std::string::npos;
-}
 
 Trigger<double> auto_trigger(const etopt::Problem& p,
                              TriggerRule rule = TriggerRule::decentralized) {
@@ -39,18 +37,6 @@ Trigger<double> auto_trigger(const etopt::Problem& p,
       Trigger<double>::automatic(rule, N, etopt::admissible_gamma(p.M_lo(), p.M_hi()),
                                  etopt::admissible_kappa(p.M_lo(), p.M_hi())),
       N);
-}
-
-template <class F>
-std::string invalid_model_message(F&& f) {
-  try {
-    f();
-  } catch (const invalid_model& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("wrong exception type: ") + e.what();
-  }
-  return "no exception";
 }
 
 const Eigen::Vector4d kZero = Eigen::Vector4d::Zero();

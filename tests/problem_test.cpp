@@ -20,26 +20,11 @@ using etopt::invalid_model;
 using etopt::Problem;
 using etopt::ProblemOptions;
 using etopt::SparseMatrix;
+using etopt_test::contains;
 using etopt_test::dense_kkt;
 using etopt_test::example1_optimum;
 using etopt_test::example1_problem;
-
-/// Runs f, expects invalid_model, returns its message.
-template <class F>
-std::string invalid_model_message(F&& f) {
-  try {
-    f();
-  } catch (const invalid_model& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("wrong exception type: ") + e.what();
-  }
-  return "no exception";
-}
-
-bool contains(const std::string& s, const std::string& part) {
-  return s.find(part) != std::string::npos;
-}
+using etopt_test::invalid_model_message;
 
 SparseMatrix sparse(const Eigen::MatrixXd& M) {
   SparseMatrix S = M.sparseView();

@@ -13,12 +13,31 @@
 #include <vector>
 
 #include "etopt/cost.hpp"
+#include "etopt/error.hpp"
 #include "etopt/graph.hpp"
 #include "etopt/problem.hpp"
 
 namespace etopt_test {
 
 using etopt::Index;
+
+/// True when `part` occurs in `s` (error messages).
+inline bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+/// Runs f, expects etopt::invalid_model, returns its message (or says what happened instead).
+template <class F>
+std::string invalid_model_message(F&& f) {
+  try {
+    f();
+  } catch (const etopt::invalid_model& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("wrong exception type: ") + e.what();
+  }
+  return "no exception";
+}
 
 // ---- the paper's Example 1 (ALGORITHM.md section 6, positive costs: ERRATUM 3) --------------
 // Agents 0..3 = x11, x12, x21, x22; rows agent1: x11 + x12 = 1, agent2: x21 + x22 = 1,
