@@ -38,7 +38,8 @@ set(ETOPT_TEST_FILES "" CACHE STRING "Unit test files to build into etopt_tests 
 if(ETOPT_TEST_FILES)
   set(ETOPT_TEST_SOURCES ${ETOPT_TEST_FILES})
 else()
-  file(GLOB ETOPT_TEST_SOURCES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+  file(GLOB ETOPT_TEST_SOURCES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+       ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 endif()
 add_executable(etopt_tests ${ETOPT_TEST_SOURCES} test_util.cpp)
 target_link_libraries(etopt_tests PRIVATE etopt::etopt etopt_warnings GTest::gtest_main)
