@@ -138,8 +138,9 @@ void run_propagate(benchmark::State& state, bool spectral) {
   }
 }
 
-/// The memory cases' fixed-seed generator (xorshift64) and the one random cycle through
-/// 0 .. count - 1 they walk (Sattolo's shuffle): next[k] is the element after k.
+/// The memory cases' fixed-seed generator (xorshift64) and their shuffles of 0 .. count - 1:
+/// random_cycle, the one cycle they walk (Sattolo's: next[k] is the element after k), and
+/// random_permutation, any permutation (Fisher-Yates). The two differ only in the swap range.
 struct XorShift {
   std::uint64_t x = 0x9e3779b97f4a7c15ULL;
   std::uint64_t operator()() noexcept {
@@ -149,13 +150,19 @@ struct XorShift {
     return x;
   }
 };
-std::vector<std::size_t> random_cycle(std::size_t count, XorShift& draw) {
-  std::vector<std::size_t> next(count);
+std::vector<std::size_t> shuffled(std::size_t count, XorShift& draw, bool one_cycle) {
+  std::vector<std::size_t> v(count);
   for (std::size_t k = 0; k < count; ++k)
-    next[k] = k;
+    v[k] = k;
   for (std::size_t k = count - 1; k > 0; --k)
-    std::swap(next[k], next[draw() % k]);
-  return next;
+    std::swap(v[k], v[draw() % (one_cycle ? k : k + 1)]);
+  return v;
+}
+std::vector<std::size_t> random_cycle(std::size_t count, XorShift& draw) {
+  return shuffled(count, draw, true);
+}
+std::vector<std::size_t> random_permutation(std::size_t count, XorShift& draw) {
+  return shuffled(count, draw, false);
 }
 
 // The machine's floor for cold lines: loads from a random cyclic permutation over `bytes`
@@ -205,11 +212,7 @@ void run_memory_second(benchmark::State& state, std::size_t bytes, int second) {
   std::vector<Page> pages(count);  // zeroed
   XorShift draw;
   const auto next = random_cycle(count, draw);
-  std::vector<std::size_t> other(count);
-  for (std::size_t k = 0; k < count; ++k)
-    other[k] = k;
-  for (std::size_t k = count - 1; k > 0; --k)  // Fisher-Yates: the other page of each
-    std::swap(other[k], other[draw() % (k + 1)]);
+  const auto other = random_permutation(count, draw);     // the other page of each
   const std::uint64_t offset = second == 1 ? 8 : 8 * 33;  // words: line 1 or line 33
   for (std::size_t k = 0; k < count; ++k) {
     pages[k].w[0] = next[k];
