@@ -157,7 +157,7 @@ std::string text(const Node& v, const std::string& name, const std::string& expe
 
 std::string choice(const Node& v, const std::string& name,
                    const std::vector<std::string>& options) {
-  const std::string s = text(v, name, "one of " + join(options, " | "));
+  std::string s = text(v, name, "one of " + join(options, " | "));
   if (std::find(options.begin(), options.end(), s) == options.end())
     throw InputError(v.loc, name + " = " + v.brief() + ": expected one of " + join(options, " | ") +
                                 did_you_mean(s, options));
@@ -362,7 +362,7 @@ void Reader::read_simulation(const Map& top) {
 
 void Reader::read_per_agent(const Node* node, const std::string& key, PerAgent& out,
                             const Loc& fallback) {
-  const std::size_t total = static_cast<std::size_t>(s_.n() + s_.m());
+  const std::size_t total = static_cast<std::size_t>(s_.n()) + static_cast<std::size_t>(s_.m());
   out.value.assign(total, std::nullopt);
   out.loc.assign(total, node ? node->loc : fallback);
   out.key_loc = node ? node->loc : fallback;
@@ -382,6 +382,7 @@ void Reader::read_per_agent(const Node* node, const std::string& key, PerAgent& 
   }
   if (!node->is_map()) bad(*node, name, expected);
   std::vector<std::string> names;
+  names.reserve(out.value.size());
   for (int a = 0; a < s_.n() + s_.m(); ++a)
     names.push_back(s_.name_of(a));
   for (const auto& e : node->map) {

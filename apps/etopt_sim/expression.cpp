@@ -121,7 +121,7 @@ Expression Expression::compile(const std::string& text, unsigned variables, cons
       throw InputError(loc, head + "syntax error: " + std::to_string(im.parser.GetNumResults()) +
                                 " comma-separated results; expected one expression");
   } catch (const mu::Parser::exception_type& err) {
-    const std::string token = err.GetToken();
+    const std::string& token = err.GetToken();
     if (err.GetCode() == mu::ecUNASSIGNABLE_TOKEN && !token.empty()) {
       std::vector<std::string> all = known;
       for (const char* f : {"sin", "cos", "tan", "atan", "sinh", "cosh", "tanh", "exp", "log",
@@ -310,7 +310,7 @@ class AffineAnalysis {
       if (peek() && peek()->kind == '(') {  // a function call: constant unless x is inside
         const std::size_t begin = t->begin;
         int depth = 0;
-        std::size_t end = t->end;
+        std::size_t end;
         do {
           const Token* u = peek();
           if (!u) throw Fail{};

@@ -47,9 +47,8 @@ void report(const char* kind, const std::string& what) {
   std::fprintf(stderr, "etopt_sim: %s%s\n", kind, what.c_str());
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+/// The command line; main() adds a last catch around it, so that nothing escapes as a crash.
+int run_cli(int argc, char** argv) {
   CLI::App app{
       "etopt_sim " ETOPT_VERSION_STRING
       ": simulate uncertain agents that solve a constrained optimisation problem with "
@@ -89,6 +88,7 @@ int main(int argc, char** argv) {
 
   try {
     std::vector<etopt_sim::Override> overrides;
+    overrides.reserve(sets.size());
     for (const auto& s : sets)
       overrides.push_back(etopt_sim::parse_override(s));
     etopt_sim::LoadOptions load;
@@ -128,4 +128,17 @@ int main(int argc, char** argv) {
     report("error: ", e.what());
     return exit_other;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run_cli(argc, argv);
+  } catch (const std::exception& e) {  // the command line's own set-up (out of memory, ...)
+    report("error: ", e.what());
+  } catch (...) {
+    report("error: ", "an unknown exception");
+  }
+  return exit_other;
 }

@@ -683,6 +683,7 @@ void print_trigger_values(std::ostream& out, const Spec& spec, const char* what,
   }
   out << ":\n";
   std::vector<std::string> names;
+  names.reserve(v.size());
   for (int a = 0; a < spec.n() + spec.m(); ++a)
     names.push_back(spec.name_of(a) + (given.value[static_cast<std::size_t>(a)] ? "" : " (auto)"));
   print_number_table(out, names, v);

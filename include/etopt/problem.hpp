@@ -67,11 +67,11 @@ class Problem {
   Problem(std::vector<Cost> costs, SparseMatrix C, Eigen::VectorXd d, ProblemOptions options = {},
           std::vector<std::string> agent_names = {}, std::vector<std::string> constraint_names = {})
       : costs_(std::move(costs)),
-        raw_C_(std::move(C)),
         raw_d_(std::move(d)),
         options_(options),
         agent_names_(std::move(agent_names)),
         constraint_names_(std::move(constraint_names)) {
+    raw_C_.swap(C);  // Eigen 3.4's SparseMatrix has no move constructor: std::move would copy
     const Index n = static_cast<Index>(costs_.size());
     if (raw_C_.cols() != n)
       throw invalid_model("C has " + std::to_string(raw_C_.cols()) +

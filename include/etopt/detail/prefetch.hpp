@@ -12,7 +12,7 @@ inline void prefetch_lines(const void* p, int lines) noexcept {
 #if defined(__GNUC__) || defined(__clang__)
   const char* c = static_cast<const char*>(p);
   for (int l = 0; l < lines; ++l)
-    __builtin_prefetch(c + 64 * l, 0, 3);
+    __builtin_prefetch(c + std::ptrdiff_t{64} * l, 0, 3);
 #else
   (void)p;
   (void)lines;
