@@ -295,6 +295,68 @@ void expect_same_run(const Recorder& ref, const Recorder& other, Index n, const 
     }
 }
 
+// n agents on a path, x_i + x_{i+1} = 1, f_i = (1 + i % 3 / 2) z^2 (heterogeneous gamma), linear
+// plants: every broadcast kinks the plants of the agent and its two neighbours.
+Driver<LinearPlant> linear_path_driver(Index n, const etopt::DriverOptions& opt) {
+  std::vector<etopt::Cost> costs;
+  std::vector<Eigen::Triplet<double>> terms;
+  etopt::Graph graph(n);
+  std::vector<Agent<LinearPlant>> agents;
+  for (Index i = 0; i < n; ++i) {
+    costs.push_back(etopt::Cost::quadratic(1.0 + 0.5 * static_cast<double>(i % 3)));
+    if (i + 1 < n) {
+      terms.emplace_back(i, i, 1.0);
+      terms.emplace_back(i, i + 1, 1.0);
+      graph.add_edge(i, i + 1);
+    }
+    agents.emplace_back("a" + std::to_string(i), LinearPlant(-1.0, 1.0, 0.1, 0.05), observer(0.01),
+                        0.1 * static_cast<double>(i % 7));
+  }
+  etopt::SparseMatrix C(n - 1, n);
+  C.setFromTriplets(terms.begin(), terms.end());
+  etopt::Problem problem(std::move(costs), C, Eigen::VectorXd::Ones(n - 1));
+  const Index count = problem.n() + problem.m();
+  const auto tp =
+      Trigger<double>::automatic(TriggerRule::decentralized, count,
+                                 etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
+  return Driver<LinearPlant>(std::move(problem), graph, Trigger<double>(tp, count),
+                             std::move(agents), opt);
+}
+
+// DriverOptions::kink_budget = 0 (the default) sizes the batches by the plants propagated in
+// closed form - 4 kinks per such plant, at least 65 536 - and an explicit budget is kept; the
+// larger batch changes no result (a plant stops only at its kinks, samples and t_end).
+TEST(DriverPhysical, AutomaticKinkBudgetScalesWithClosedFormPlants) {
+  const Index n = 20000;
+  auto run = [&](std::size_t budget, bool exact_linear, Recorder& rec) {
+    etopt::DriverOptions opt;
+    opt.kink_budget = budget;
+    opt.integrator.exact_linear = exact_linear;
+    auto d = linear_path_driver(n, opt);
+    rec.keep_samples = true;
+    d.run(0.15, 0.15, rec);
+    return d.kink_budget();
+  };
+  Recorder automatic, fixed;
+  EXPECT_EQ(run(0, true, automatic), 4u * static_cast<std::size_t>(n));  // 80 000 > 65 536
+  EXPECT_EQ(run(std::size_t{1} << 16, true, fixed), std::size_t{1} << 16);
+  // enough kinks (three per broadcast) for the fixed budget to batch more often than the automatic
+  ASSERT_GT(3 * automatic.broadcasts.size(), 2u * 4u * static_cast<std::size_t>(n));
+  ASSERT_EQ(automatic.broadcasts.size(), fixed.broadcasts.size());
+  expect_same_run(automatic, fixed, n, "automatic against 65 536");
+  Recorder odeint;
+  EXPECT_EQ(run(0, false, odeint), std::size_t{1} << 16);  // no closed-form plant
+  for (const auto& [budget, expected] :  // few agents: the floor; an explicit budget is kept
+       std::vector<std::pair<std::size_t, std::size_t>>{{0, 1 << 16}, {1000, 1000}}) {
+    etopt::DriverOptions opt;
+    opt.kink_budget = budget;
+    auto d = linear_path_driver(12, opt);
+    Recorder rec;
+    d.run(0.1, 0.1, rec);
+    EXPECT_EQ(d.kink_budget(), expected);
+  }
+}
+
 // With a small kink_budget (or agent_kink_budget) the plants are advanced in many batches,
 // which threads >= 2 run on workers while the optimisation layer goes on
 // (Driver::start_batch). On the odeint path the plant's trajectory does not depend on where it

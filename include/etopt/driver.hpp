@@ -79,7 +79,11 @@ struct DriverOptions {
   /// kinks are worked off by threads - 1 workers while the optimisation layer goes on.
   int threads = 1;
   /// Logged plant kinks before a forced catch-up (values above 2^32 - 1 act as 2^32 - 1).
-  std::size_t kink_budget = 1 << 16;
+  /// 0 (the default): automatic - 65 536, or 4 per agent whose plant is propagated in closed
+  /// form where that is more (n > 16 384: a batch then meets each such plant ~4 times instead
+  /// of less than once, 11 % fewer cache misses per broadcast on W3 at n = 1e5, bench/README.md;
+  /// ~300 more bytes per agent). Results do not depend on the budget.
+  std::size_t kink_budget = 0;
   /// Logged kinks of one agent before a forced catch-up: on dense problems, where every agent
   /// kinks at every instant, this (not kink_budget) bounds the log between samples. Values
   /// above 65535 act as 65535.
@@ -262,14 +266,6 @@ class Driver {
     batch_sort_ = detail::SweepSort(static_cast<std::size_t>(n));
     batch_slot_.assign(static_cast<std::size_t>(n), 0);
     agent_kink_budget_ = std::min<std::size_t>(options_.agent_kink_budget, 65535);
-    // A batch starts at kink_budget kinks, or when one of the n agents has agent_kink_budget
-    // (at most n (budget - 1) + 1 kinks); capped so that a huge budget reserves no memory.
-    // The log's agents are 32-bit (LoggedKink), its length a uint32 count (hot_ kinks: 16-bit).
-    kink_budget_ = std::min<std::size_t>(options_.kink_budget, std::uint32_t{0xffffffffu});
-    log_room_ = std::min(
-        {std::max<std::size_t>(kink_budget_, 1),
-         static_cast<std::size_t>(n) * (std::max<std::size_t>(agent_kink_budget_, 1) - 1) + 1,
-         std::size_t{1} << 20});
     traced_.resize(static_cast<std::size_t>(n));
     for (Index i = 0; i < n; ++i)
       traced_[static_cast<std::size_t>(i)] = i;
@@ -384,6 +380,9 @@ class Driver {
       s += a.rhs_evaluations();
     return s;
   }
+  /// The kink budget in force once run() has started (physical layer on): DriverOptions::
+  /// kink_budget, or its automatic value for 0.
+  std::size_t kink_budget() const noexcept { return kink_budget_; }
   /// Agent i's plant kinks logged since its physical layer was last advanced (a batch or a
   /// catch-up works them off); at most DriverOptions::agent_kink_budget.
   std::size_t pending_kinks(Index i) const {
@@ -1082,6 +1081,26 @@ class Driver {
   }
 
   // ---- event-driven run -----------------------------------------------------------------------
+  /// kink_budget_ and log_room_ from DriverOptions::kink_budget (0: automatic, from the number
+  /// of plants propagated in closed form: their propagations are cheap, so a batch's time is
+  /// its cache misses, and a larger batch meets each plant more often per miss).
+  void size_kink_log(std::size_t closed_form) {
+    const bool automatic = options_.kink_budget == 0;
+    const std::size_t budget = automatic
+                                   ? std::max<std::size_t>(std::size_t{1} << 16, 4 * closed_form)
+                                   : options_.kink_budget;
+    // A batch starts at kink_budget kinks, or when one of the n agents has agent_kink_budget
+    // (at most n (budget - 1) + 1 kinks). The logs' reserve is the most one batch can hold, but
+    // at most 2^20 kinks for an explicit budget, so that a huge one reserves no memory (the log
+    // grows if it is ever reached); the automatic one is 352 bytes per closed-form plant.
+    // The log's agents are 32-bit (LoggedKink), its length a uint32 count (hot_ kinks: 16-bit).
+    kink_budget_ = std::min<std::size_t>(budget, std::uint32_t{0xffffffffu});
+    log_room_ = std::min(
+        {std::max<std::size_t>(kink_budget_, 1),
+         static_cast<std::size_t>(n()) * (std::max<std::size_t>(agent_kink_budget_, 1) - 1) + 1,
+         automatic ? kink_budget_ : std::size_t{1} << 20});
+  }
+
   template <class Obs>
   void initialise(Obs& obs) {
     started_ = true;
@@ -1097,8 +1116,12 @@ class Driver {
     if (options_.physical) {
       IntegratorSettings settings = options_.integrator;
       settings.state_bound = state_bound_;
-      for (auto& a : agents_)
+      std::size_t closed_form = 0;
+      for (auto& a : agents_) {
         a.enable_physical(settings, 0.0);
+        closed_form += a.exact() ? 1 : 0;
+      }
+      size_kink_log(closed_form);
       kink_log_.reserve(log_room_);  // the other log at the first batch (start_batch())
     }
     broadcast_all(0.0, BroadcastCause::init, obs);
@@ -1691,7 +1714,7 @@ class Driver {
   std::vector<LoggedKink> kink_log_;
   std::vector<Index> phys_dirty_;
   std::uint32_t kink_epoch_ = 1;
-  std::size_t kink_budget_ = 1 << 16;   ///< options_.kink_budget, at most 2^32 - 1
+  std::size_t kink_budget_ = 1 << 16;   ///< size_kink_log(): the budget, at most 2^32 - 1
   std::size_t agent_kink_budget_ = 64;  ///< options_.agent_kink_budget, at most 65535
   // The batch of start_batch(): written by this thread before it starts and by its prologue
   // (group_batch()), read by its items; this thread touches none of them while it runs.
