@@ -158,24 +158,23 @@ TEST(DriverPhysical, ObserverConditionIsWarnedForExactlyTheAgentsThatFailIt) {
   EXPECT_EQ(flagged, (std::vector<std::string>{"x12", "x21", "x22"}));
 }
 
-TEST(DriverPhysical, ObserverConditionWarningsStayBoundedForManyFailingAgents) {
-  // 12 agents on a path, x_i + x_{i+1} = 1; p(x) = -3x fails (L_p = 3) k2 = 3 >= L(2, 1) =
-  // 1 + sqrt 2 for agents 0..9, p(x) = -x holds for agents 10, 11: the first
-  // kListedObserverWarnings failing agents are named, the other 2 only counted.
-  const Index n = 12;
+/// n agents on a path with the rows x_i + x_{i+1} = 1, f_i(z) = a(i) z^2, plant(i), x_i(0) =
+/// x0(i), observers with eps = 0.01, the decentralized rule at the automatic gamma.
+template <class A, class P, class X>
+Driver<LinearPlant> linear_path_driver(Index n, A a, P plant, X x0,
+                                       const etopt::DriverOptions& opt = {}) {
   std::vector<etopt::Cost> costs;
   std::vector<Eigen::Triplet<double>> terms;
   etopt::Graph graph(n);
   std::vector<Agent<LinearPlant>> agents;
   for (Index i = 0; i < n; ++i) {
-    costs.push_back(etopt::Cost::quadratic(1.0));
+    costs.push_back(etopt::Cost::quadratic(a(i)));
     if (i + 1 < n) {
       terms.emplace_back(i, i, 1.0);
       terms.emplace_back(i, i + 1, 1.0);
       graph.add_edge(i, i + 1);
     }
-    agents.emplace_back("a" + std::to_string(i), LinearPlant(i < 10 ? -3.0 : -1.0, 1.0),
-                        observer(0.01), 0.0);
+    agents.emplace_back("a" + std::to_string(i), plant(i), observer(0.01), x0(i));
   }
   etopt::SparseMatrix C(n - 1, n);
   C.setFromTriplets(terms.begin(), terms.end());
@@ -184,7 +183,17 @@ TEST(DriverPhysical, ObserverConditionWarningsStayBoundedForManyFailingAgents) {
   const auto tp =
       Trigger<double>::automatic(TriggerRule::decentralized, count,
                                  etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
-  Driver<LinearPlant> d(std::move(problem), graph, Trigger<double>(tp, count), std::move(agents));
+  return Driver<LinearPlant>(std::move(problem), graph, Trigger<double>(tp, count),
+                             std::move(agents), opt);
+}
+
+TEST(DriverPhysical, ObserverConditionWarningsStayBoundedForManyFailingAgents) {
+  // 12 agents on a path, x_i + x_{i+1} = 1; p(x) = -3x fails (L_p = 3) k2 = 3 >= L(2, 1) =
+  // 1 + sqrt 2 for agents 0..9, p(x) = -x holds for agents 10, 11: the first
+  // kListedObserverWarnings failing agents are named, the other 2 only counted.
+  auto d = linear_path_driver(
+      12, [](Index) { return 1.0; }, [](Index i) { return LinearPlant(i < 10 ? -3.0 : -1.0, 1.0); },
+      [](Index) { return 0.0; });
   std::vector<std::string> named, counted;
   for (const auto& w : d.warnings()) {
     if (w.rfind("observer: ", 0) == 0) named.push_back(w.substr(10, w.find(':', 10) - 10));
@@ -295,34 +304,6 @@ void expect_same_run(const Recorder& ref, const Recorder& other, Index n, const 
     }
 }
 
-// n agents on a path, x_i + x_{i+1} = 1, f_i = (1 + i % 3 / 2) z^2 (heterogeneous gamma), linear
-// plants: every broadcast kinks the plants of the agent and its two neighbours.
-Driver<LinearPlant> linear_path_driver(Index n, const etopt::DriverOptions& opt) {
-  std::vector<etopt::Cost> costs;
-  std::vector<Eigen::Triplet<double>> terms;
-  etopt::Graph graph(n);
-  std::vector<Agent<LinearPlant>> agents;
-  for (Index i = 0; i < n; ++i) {
-    costs.push_back(etopt::Cost::quadratic(1.0 + 0.5 * static_cast<double>(i % 3)));
-    if (i + 1 < n) {
-      terms.emplace_back(i, i, 1.0);
-      terms.emplace_back(i, i + 1, 1.0);
-      graph.add_edge(i, i + 1);
-    }
-    agents.emplace_back("a" + std::to_string(i), LinearPlant(-1.0, 1.0, 0.1, 0.05), observer(0.01),
-                        0.1 * static_cast<double>(i % 7));
-  }
-  etopt::SparseMatrix C(n - 1, n);
-  C.setFromTriplets(terms.begin(), terms.end());
-  etopt::Problem problem(std::move(costs), C, Eigen::VectorXd::Ones(n - 1));
-  const Index count = problem.n() + problem.m();
-  const auto tp =
-      Trigger<double>::automatic(TriggerRule::decentralized, count,
-                                 etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.1);
-  return Driver<LinearPlant>(std::move(problem), graph, Trigger<double>(tp, count),
-                             std::move(agents), opt);
-}
-
 // DriverOptions::kink_budget = 0 (the default) sizes the batches by the plants propagated in
 // closed form - 4 kinks per such plant, at least 65 536 - and an explicit budget is kept; the
 // larger batch changes no result (a plant stops only at its kinks, samples and t_end).
@@ -332,7 +313,10 @@ TEST(DriverPhysical, AutomaticKinkBudgetScalesWithClosedFormPlants) {
     etopt::DriverOptions opt;
     opt.kink_budget = budget;
     opt.integrator.exact_linear = exact_linear;
-    auto d = linear_path_driver(n, opt);
+    auto d = linear_path_driver(  // heterogeneous gamma; every broadcast kinks three plants
+        n, [](Index i) { return 1.0 + 0.5 * static_cast<double>(i % 3); },
+        [](Index) { return LinearPlant(-1.0, 1.0, 0.1, 0.05); },
+        [](Index i) { return 0.1 * static_cast<double>(i % 7); }, opt);
     rec.keep_samples = true;
     d.run(0.15, 0.15, rec);
     return d.kink_budget();
@@ -350,7 +334,9 @@ TEST(DriverPhysical, AutomaticKinkBudgetScalesWithClosedFormPlants) {
        std::vector<std::pair<std::size_t, std::size_t>>{{0, 1 << 16}, {1000, 1000}}) {
     etopt::DriverOptions opt;
     opt.kink_budget = budget;
-    auto d = linear_path_driver(12, opt);
+    auto d = linear_path_driver(
+        12, [](Index) { return 1.0; }, [](Index) { return LinearPlant(-1.0, 1.0); },
+        [](Index) { return 0.0; }, opt);
     Recorder rec;
     d.run(0.1, 0.1, rec);
     EXPECT_EQ(d.kink_budget(), expected);
