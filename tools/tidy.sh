@@ -14,23 +14,31 @@ if [ -z "$tidy" ]; then
 fi
 cmake -S "$repo" -B "$build" -DCMAKE_EXPORT_COMPILE_COMMANDS=ON -DETOPT_BUILD_BENCH=OFF \
   -DETOPT_HEADER_CHECK=ON >/dev/null
-out=$(mktemp)
-trap 'rm -f "$out"' EXIT
 # -std=c++17: g++ 12 compiles C++17 by default, so CMake writes no -std flag, and clang 14's
 # default is C++14. --config-file: the header-check units live in the build folder, where
 # clang-tidy would not find the repository's .clang-tidy by itself.
-python3 -c '
+files=$(python3 -c '
 import json, sys
 for e in json.load(open(sys.argv[1])):
     f = e["file"]
     if "/apps/etopt_sim/" in f or "/header_check/" in f:
-        print(f)' "$build/compile_commands.json" |
-  sort | xargs -P "$(nproc)" -n 1 "$tidy" -p "$build" --quiet --config-file="$repo/.clang-tidy" \
-    --extra-arg=-std=c++17 >"$out" 2>/dev/null || true
+        print(f)' "$build/compile_commands.json" | sort)
+if [ -z "$files" ]; then
+  echo "tools/tidy.sh: no header-check or simulator sources in $build/compile_commands.json" >&2
+  exit 2
+fi
+out=$(mktemp) err=$(mktemp)
+trap 'rm -f "$out" "$err"' EXIT
+# clang-tidy exits 0 on warnings (they are counted below) and non-zero when it cannot check a
+# file (a compile error, a bad configuration): then its messages are shown and this fails.
+status=0
+printf '%s\n' "$files" | xargs -P "$(nproc)" -n 1 "$tidy" -p "$build" --quiet \
+  --config-file="$repo/.clang-tidy" --extra-arg=-std=c++17 >"$out" 2>"$err" || status=$?
 findings=$(grep -cE '(warning|error): ' "$out" || true)
-if [ "$findings" -gt 0 ]; then
+if [ "$status" -ne 0 ] || [ "$findings" -gt 0 ]; then
   cat "$out"
-  echo "tools/tidy.sh: $findings finding(s)" >&2
+  [ "$status" -eq 0 ] || grep -v ' warnings\? generated\.$' "$err" >&2 || true
+  echo "tools/tidy.sh: $findings finding(s), clang-tidy status $status" >&2
   exit 1
 fi
-echo "tools/tidy.sh: no findings"
+echo "tools/tidy.sh: no findings ($(printf '%s\n' "$files" | wc -l) files)"

@@ -47,7 +47,8 @@ void report(const char* kind, const std::string& what) {
   std::fprintf(stderr, "etopt_sim: %s%s\n", kind, what.c_str());
 }
 
-/// The command line; main() adds a last catch around it, so that nothing escapes as a crash.
+/// The command line and the run; the failures with an exit status of their own are reported
+/// here, the rest by main(), so that nothing escapes as a crash.
 int run_cli(int argc, char** argv) {
   CLI::App app{
       "etopt_sim " ETOPT_VERSION_STRING
@@ -121,13 +122,7 @@ int run_cli(int argc, char** argv) {
   } catch (const etopt_sim::OutputError& e) {
     report("output error: ", e.what());
     return exit_other;
-  } catch (const std::bad_alloc&) {
-    report("error: ", "out of memory");
-    return exit_other;
-  } catch (const std::exception& e) {
-    report("error: ", e.what());
-    return exit_other;
-  }
+  }  // anything else: main()
 }
 
 }  // namespace
@@ -135,7 +130,9 @@ int run_cli(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return run_cli(argc, argv);
-  } catch (const std::exception& e) {  // the command line's own set-up (out of memory, ...)
+  } catch (const std::bad_alloc&) {
+    report("error: ", "out of memory");
+  } catch (const std::exception& e) {
     report("error: ", e.what());
   } catch (...) {
     report("error: ", "an unknown exception");
