@@ -43,6 +43,16 @@ set_tests_properties(bench_smoke bench_baseline_matches_driver bench_run_smoke
 set_tests_properties(bench_baseline_matches_driver PROPERTIES
                      PASS_REGULAR_EXPRESSION "baseline B matches the driver")
 
+# app_per_kink.sh once at a tiny size, where the simulator is built too: it checks that
+# bench_run --write-config gives etopt_sim the same workload (the same broadcasts).
+if(TARGET etopt_sim)
+  add_test(NAME bench_app_per_kink_smoke
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app_per_kink.sh --bench $<TARGET_FILE:bench_run>
+                   --sim $<TARGET_FILE:etopt_sim> --n 30 --t-end 0.3 --runs 1)
+  set_tests_properties(bench_app_per_kink_smoke PROPERTIES LABELS bench TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "broadcasts match")
+endif()
+
 # cache_misses.sh once at a tiny size, where valgrind is installed (it is not a dependency of
 # the project; bench/README.md says how to get it).
 find_program(ETOPT_VALGRIND valgrind)

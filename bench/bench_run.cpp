@@ -4,7 +4,7 @@
 //
 //   bench_run WORKLOAD [--n N] [--physical off|odeint|exact] [--t-end T] [--baseline]
 //             [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] [--kink-budget B]
-//             [--agent-kink-budget B]
+//             [--agent-kink-budget B] [--plant linear|cubic|function] [--write-config DIR]
 //
 // Prints one line of key=value pairs: setup (generation + Driver construction) and run wall
 // times, broadcasts, broadcasts per second and seconds per broadcast of run(), the smallest
@@ -16,13 +16,28 @@
 // sets DriverOptions::threads (the plants' batches run on K - 1 workers while the optimisation
 // layer goes on), --kink-budget B DriverOptions::kink_budget (kinks queued per batch),
 // --agent-kink-budget B DriverOptions::agent_kink_budget (kinks queued on one agent).
+// --plant (W3 only): the plants, W3's linear ones (default) or, on the odeint path, CubicPlant
+// inline or as a FunctionPlant (workloads.hpp); `kinks` is Driver::kinks_total(), the same for
+// every plant and for --physical off, so (run_s - run_s off) / kinks is the physical layer's
+// cost per kink.
+// --write-config DIR (W3 only) writes the same workload as etopt_sim input instead of running
+// it - DIR/config.yaml, network.yaml, problem.yaml: every draw (costs, rows, x0, plants, the
+// n + m gammas and r_mins) to 17 digits, the plants as expressions (linear: p = "a*x",
+// dp = "da*x"; cubic and function: p = "a*x - 0.2*x^3", dp = "da*x + 0.1*sin(x)"), one sample
+// at t_end, traces of agent0 only - so that etopt_sim's summary.json gives the same
+// broadcasts_total and the app's cost per kink can be set against the library's.
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "baseline_b.hpp"
 #include "bench_common.hpp"
@@ -36,7 +51,8 @@ void usage(std::FILE* to, const char* argv0) {
   std::fprintf(to,
                "usage: %s W1|W2|W3|W4 [--n N] [--physical off|odeint|exact] [--t-end T] "
                "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] "
-               "[--kink-budget B] [--agent-kink-budget B]\n",
+               "[--kink-budget B] [--agent-kink-budget B] [--plant linear|cubic|function] "
+               "[--write-config DIR]\n",
                argv0);
 }
 
@@ -54,6 +70,81 @@ double number(const std::string& option, const std::string& text, double least) 
 }
 
 int run(int argc, char** argv);
+
+std::string g17(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+/// W3 as etopt_sim input in dir (see the header); throws if a file cannot be written.
+void write_config(const Workload& w, const std::string& dir, bool cubic) {
+  const auto open = [&](const char* file) {
+    std::ofstream out(dir + "/" + file);
+    if (!out) throw std::runtime_error("cannot write " + dir + "/" + file);
+    return out;
+  };
+  const Index n = w.n(), m = w.m();
+  const auto row = [](Index l) { return "r" + std::to_string(l); };
+  {
+    auto out = open("network.yaml");
+    out << "# W3 (bench_run --write-config): n = " << n << ", plants "
+        << (cubic ? "p = a x - 0.2 x^3, dp = da x + 0.1 sin(x)" : "linear") << "\nagents:\n";
+    for (const auto& a : w.agents) {
+      const auto lc = *a.plant().linear();
+      const auto& op = a.observer().params();
+      const std::string pa = g17(lc.a), da = g17(lc.true_a - lc.a);
+      out << "  - id: " << a.name() << "\n    x0: " << g17(a.state()[0]) << "\n    plant: {p: \""
+          << pa << "*x" << (cubic ? " - 0.2*x^3" : "") << "\", b: " << g17(lc.b) << ", dp: \"" << da
+          << "*x" << (cubic ? " + 0.1*sin(x)" : "") << "\", db: " << g17(lc.true_b - lc.b)
+          << "}\n    observer: {eps: " << g17(op.eps) << ", k1: " << g17(op.k1)
+          << ", k2: " << g17(op.k2) << ", alpha: " << g17(op.alpha) << "}\n";
+    }
+    out << "edges:\n";
+    for (Index i = 0; i < n; ++i)
+      for (Index j : w.graph.neighbours(i))
+        if (j > i)
+          out << "  - [" << w.agents[static_cast<std::size_t>(i)].name() << ", "
+              << w.agents[static_cast<std::size_t>(j)].name() << "]\n";
+  }
+  {
+    auto out = open("problem.yaml");
+    out << "costs:\n";
+    for (Index i = 0; i < n; ++i) {
+      const auto& q = w.problem.cost(i).as_quadratic();
+      out << "  " << w.agents[static_cast<std::size_t>(i)].name() << ": {a: " << g17(q.a())
+          << ", b: " << g17(q.b()) << "}\n";
+    }
+    out << "constraints:\n";
+    const etopt::SparseMatrix& C = w.problem.C();
+    for (Index l = 0; l < m; ++l) {
+      out << "  - name: " << row(l) << "\n    terms: {";
+      bool first = true;
+      for (etopt::SparseMatrix::InnerIterator it(C, l); it; ++it) {
+        out << (first ? "" : ", ") << w.agents[static_cast<std::size_t>(it.col())].name() << ": "
+            << g17(it.value());
+        first = false;
+      }
+      out << "}\n    rhs: " << g17(w.problem.d()[l]) << "\n";
+    }
+  }
+  auto out = open("config.yaml");
+  const auto& tp = w.trigger.params();
+  const auto id = [&](Index a) {
+    return a < n ? w.agents[static_cast<std::size_t>(a)].name() : row(a - n);
+  };
+  out << "# W3 (bench_run --write-config)\nnetwork: network.yaml\nproblem: problem.yaml\n"
+         "simulation:\n  t_end: "
+      << g17(w.t_end) << "\n  output_dt: " << g17(w.t_end)
+      << "\n  lagrangian: augmented\n  cost_scale: " << g17(w.problem.cost_scale())
+      << "\n  trigger:\n    rule: decentralized\n    gamma:\n";
+  for (Index a = 0; a < n + m; ++a)
+    out << "      " << id(a) << ": " << g17(tp.gamma[static_cast<std::size_t>(a)]) << "\n";
+  out << "    r_min:\n";
+  for (Index a = 0; a < n + m; ++a)
+    out << "      " << id(a) << ": " << g17(tp.r_min[static_cast<std::size_t>(a)]) << "\n";
+  out << "output:\n  dir: out\n  agents: [" << w.agents.front().name() << "]\n";
+}
 
 }  // namespace
 
@@ -86,6 +177,7 @@ int run(int argc, char** argv) {
   bool baseline = false, uniform = false, sample = true;
   int threads = 1;
   std::size_t kink_budget = 0, agent_kink_budget = 0;
+  std::string plant = "linear", config_dir;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -126,11 +218,29 @@ int run(int argc, char** argv) {
       agent_kink_budget = static_cast<std::size_t>(number(a, value(), 1));
     } else if (a == "--no-sample") {
       sample = false;
+    } else if (a == "--plant") {
+      plant = value();
+      if (plant != "linear" && plant != "cubic" && plant != "function") {
+        std::fprintf(stderr, "bench_run: --plant %s: expected linear, cubic or function\n",
+                     plant.c_str());
+        return 2;
+      }
+    } else if (a == "--write-config") {
+      config_dir = value();
     } else {
       std::fprintf(stderr, "bench_run: unknown argument %s\n", a.c_str());
       usage(stderr, argv[0]);
       return 2;
     }
+  }
+  if ((plant != "linear" || !config_dir.empty()) && name != "W3") {
+    std::fprintf(stderr, "bench_run: --plant and --write-config are for W3 only\n");
+    return 2;
+  }
+  if (plant != "linear" && (physical != Physical::odeint || baseline)) {
+    std::fprintf(stderr, "bench_run: --plant %s needs --physical odeint (no baseline)\n",
+                 plant.c_str());
+    return 2;
   }
   const long rss_start = peak_rss_kib();
   const auto t0 = std::chrono::steady_clock::now();
@@ -149,10 +259,16 @@ int run(int argc, char** argv) {
   w.options.threads = threads;
   if (kink_budget > 0) w.options.kink_budget = kink_budget;
   if (agent_kink_budget > 0) w.options.agent_kink_budget = agent_kink_budget;
+  if (!config_dir.empty()) {
+    write_config(w, config_dir, plant != "linear");
+    std::printf("wrote %s/config.yaml, network.yaml, problem.yaml (W3 n=%ld t_end=%.6g)\n",
+                config_dir.c_str(), static_cast<long>(w.n()), w.t_end);
+    return 0;
+  }
   const double gen_s = seconds_since(t0);
   const Index agents = w.n();
   const double horizon = w.t_end;
-  std::size_t broadcasts = 0, least = 0, plant_steps = 0, rhs_evaluations = 0;
+  std::size_t broadcasts = 0, least = 0, plant_steps = 0, rhs_evaluations = 0, kinks = 0;
   BroadcastStats stats;
   Checksum digest;
   double setup_s = 0.0, run_s = 0.0, cpu0 = 0.0;
@@ -174,21 +290,37 @@ int run(int argc, char** argv) {
     run_s = seconds_since(t1);
     broadcasts = b.broadcasts_total();
   } else {
-    auto driver = std::move(w).into_driver();
-    setup_s = seconds_since(t0);
-    rss_setup = peak_rss_kib();
-    StatsObserver obs;
-    cpu0 = cpu_seconds();
-    const auto t1 = std::chrono::steady_clock::now();
-    driver->run(horizon, sample ? horizon : 0.0, obs);
-    run_s = seconds_since(t1);
-    broadcasts = driver->broadcasts_total();
-    least = min_agent_broadcasts(*driver);
-    for (Index i = 0; i < agents; ++i)
-      plant_steps += driver->agent(i).steps();
-    rhs_evaluations = driver->rhs_evaluations();
-    stats = obs.stats;
-    digest = obs.checksum;
+    const auto run_driver = [&](auto driver) {
+      setup_s = seconds_since(t0);
+      rss_setup = peak_rss_kib();
+      StatsObserver obs;
+      cpu0 = cpu_seconds();
+      const auto t1 = std::chrono::steady_clock::now();
+      driver->run(horizon, sample ? horizon : 0.0, obs);
+      run_s = seconds_since(t1);
+      broadcasts = driver->broadcasts_total();
+      least = min_agent_broadcasts(*driver);
+      for (Index i = 0; i < agents; ++i)
+        plant_steps += driver->agent(i).steps();
+      rhs_evaluations = driver->rhs_evaluations();
+      kinks = driver->kinks_total();
+      stats = obs.stats;
+      digest = obs.checksum;
+    };
+    // The model is moved into the Driver (no second copy) for every plant type.
+    const auto into = [](auto&& pw) {
+      using P = typename std::decay_t<decltype(pw.agents)>::value_type::PlantType;
+      return std::make_unique<etopt::Driver<P>>(
+          std::move(pw.base.problem), std::move(pw.base.graph), std::move(pw.base.trigger),
+          std::move(pw.agents), pw.base.options);
+    };
+    if (plant == "cubic")
+      run_driver(into(with_plants<CubicPlant>(std::move(w), cubic_of)));
+    else if (plant == "function")
+      run_driver(into(with_plants<etopt::FunctionPlant>(
+          std::move(w), [](const Plant& p) { return function_plant(cubic_of(p)); })));
+    else
+      run_driver(std::move(w).into_driver());
   }
   const double cpu_s = cpu_seconds() - cpu0;
   const long rss_end = peak_rss_kib();
@@ -198,7 +330,7 @@ int run(int argc, char** argv) {
       "s_per_broadcast=%.4g cpu_s_per_broadcast=%.4g "
       "peak_rss_start_kib=%ld peak_rss_setup_kib=%ld peak_rss_kib=%ld rss_per_agent_b=%.0f "
       "instants=%zu sync_share=%.3f mean_per_instant=%.2f largest_instant=%zu deepest_round=%d "
-      "plant_steps=%zu rhs_evaluations=%zu threads=%d checksum=%016llx\n",
+      "plant_steps=%zu rhs_evaluations=%zu kinks=%zu plant=%s threads=%d checksum=%016llx\n",
       name.c_str(), baseline ? "B" : "etopt", static_cast<long>(agents), to_string(physical),
       horizon, broadcasts, least, gen_s, setup_s, run_s, cpu_s,
       static_cast<double>(broadcasts) / run_s, run_s / static_cast<double>(broadcasts),
@@ -206,7 +338,7 @@ int run(int argc, char** argv) {
       1024.0 * static_cast<double>(rss_end) / static_cast<double>(agents), stats.instants,
       static_cast<double>(stats.sync) / static_cast<double>(stats.total),
       static_cast<double>(stats.total) / static_cast<double>(stats.instants), stats.largest_instant,
-      stats.deepest_round, plant_steps, rhs_evaluations, threads,
+      stats.deepest_round, plant_steps, rhs_evaluations, kinks, plant.c_str(), threads,
       static_cast<unsigned long long>(digest.value));
   return 0;
 }

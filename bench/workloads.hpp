@@ -38,7 +38,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <utility>
@@ -304,8 +306,68 @@ inline Workload make_workload(const std::string& name, Index n, Physical physica
   throw etopt::invalid_model("unknown workload " + name + " (expected W1, W2, W3 or W4)");
 }
 
+// ---- W3 with nonlinear plants (the odeint path as nonlinear plants take it) ----------------
+/// W3's plant made nonlinear as a user would write it as a C++ type: nominal p(x) = a x - c x^3
+/// (c = 0.2, known to the controller), truth p(x) + da x + k sin(x) + (b + db) u (k = 0.1: a
+/// nonlinear model error). No nominal_increment (the observer evaluates p(y + e) - p(y) as
+/// written) and no linear(): the odeint path, always.
+struct CubicPlant {
+  double a, b, da, db;
+  double c = 0.2, k = 0.1;
+  double nominal(double x, double /*t*/) const noexcept { return a * x - c * x * x * x; }
+  double gain() const noexcept { return b; }
+  double rate(double x, double u, double t) const noexcept {
+    return nominal(x, t) + da * x + k * std::sin(x) + (b + db) * u;
+  }
+  double lipschitz() const noexcept { return std::numeric_limits<double>::quiet_NaN(); }
+  double rho_b() const noexcept { return std::abs(db); }
+  std::optional<etopt::LinearCoefficients> linear() const noexcept { return std::nullopt; }
+};
+
+/// The same plant as callables (etopt::FunctionPlant: what etopt_sim builds from expressions,
+/// without the expression evaluation itself).
+inline etopt::FunctionPlant function_plant(const CubicPlant& p) {
+  return etopt::FunctionPlant([p](double x, double t) { return p.nominal(x, t); }, p.b,
+                              [p](double x, double u, double t) { return p.rate(x, u, t); });
+}
+
+/// A workload whose agents have plants of type P: `base`'s problem, graph, trigger, options
+/// and horizon, and its agents' names, observers and x0 with plant make(base's linear plant)
+/// each (base's own agents are released).
+template <class P>
+struct PlantWorkload {
+  Workload base;
+  std::vector<etopt::Agent<P>> agents;
+  std::unique_ptr<etopt::Driver<P>> make_driver() const {
+    return std::make_unique<etopt::Driver<P>>(base.problem, base.graph, base.trigger, agents,
+                                              base.options);
+  }
+};
+template <class P, class Make>
+PlantWorkload<P> with_plants(Workload base, Make make) {
+  PlantWorkload<P> w{std::move(base), {}};
+  w.agents.reserve(w.base.agents.size());
+  for (const auto& a : w.base.agents)
+    w.agents.emplace_back(a.name(), make(a.plant()), a.observer(), a.state()[0]);
+  std::vector<BenchAgent>().swap(w.base.agents);  // not used again: no second copy in memory
+  return w;
+}
+/// W3 (odeint path) with CubicPlant's nonlinear terms on each agent's drawn a, b, da, db.
+inline CubicPlant cubic_of(const Plant& p) {
+  const auto lc = *p.linear();
+  return CubicPlant{lc.a, lc.b, lc.true_a - lc.a, lc.true_b - lc.b};
+}
+inline PlantWorkload<CubicPlant> w3_cubic(Index n, double t_end = 0.0) {
+  return with_plants<CubicPlant>(w3(n, Physical::odeint, t_end), cubic_of);
+}
+inline PlantWorkload<etopt::FunctionPlant> w3_function(Index n, double t_end = 0.0) {
+  return with_plants<etopt::FunctionPlant>(
+      w3(n, Physical::odeint, t_end), [](const Plant& p) { return function_plant(cubic_of(p)); });
+}
+
 /// Smallest per-agent broadcast count of a finished run (real and virtual agents).
-inline std::size_t min_agent_broadcasts(const BenchDriver& d) {
+template <class D>
+inline std::size_t min_agent_broadcasts(const D& d) {
   std::size_t least = static_cast<std::size_t>(-1);
   for (Index a = 0; a < d.n() + d.m(); ++a)
     least = std::min(least, d.broadcasts(a));

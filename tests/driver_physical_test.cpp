@@ -148,6 +148,31 @@ TEST(DriverPhysical, ExactLinearPropagationAgreesWithTheOdeintPath) {
   EXPECT_LT((exact.x - stepped.x).cwiseAbs().maxCoeff(), 1e-6);
 }
 
+TEST(DriverPhysical, KinksTotalIsOneKinkPerAgentAndInstantUnderUniformGamma) {
+  // Uniform gamma: every instant is a broadcast of all 8 agents in one round (ALGORITHM.md
+  // 4.1), so each real agent's rate changes once per instant - at t = 0 from 0 to g_i(0)
+  // (the init broadcasts change no value) - and the count is the same whether the plants are
+  // stepped, propagated in closed form or off.
+  std::vector<std::size_t> kinks;
+  for (int mode = 0; mode < 3; ++mode) {
+    etopt::DriverOptions opt;
+    opt.physical = mode != 0;
+    opt.integrator.exact_linear = mode == 2;
+    auto d = example1_driver(opt);
+    Recorder rec;
+    d.run(2.0, 0.0, rec);
+    std::size_t instants = 0;
+    for (std::size_t k = 0; k < rec.broadcasts.size(); ++k)
+      if (k == 0 || rec.broadcasts[k].t != rec.broadcasts[k - 1].t) ++instants;
+    ASSERT_EQ(rec.broadcasts.size(), 8 * instants) << "not every instant is all agents";
+    EXPECT_GT(instants, 40u);
+    EXPECT_EQ(d.kinks_total(), 4 * instants) << "mode " << mode;
+    kinks.push_back(d.kinks_total());
+  }
+  EXPECT_EQ(kinks[0], kinks[1]);
+  EXPECT_EQ(kinks[0], kinks[2]);
+}
+
 TEST(DriverPhysical, ObserverConditionIsWarnedForExactlyTheAgentsThatFailIt) {
   // (L_p + rho_b/|b|) k2 < L(2, 1) = 1 + sqrt 2 with L_p = |a|, rho_b = |db| <= 0.2 b:
   // x11 (|a| = 2, at most 2.2) holds; x12, x21, x22 (|a| >= 3) fail.

@@ -92,6 +92,10 @@ TEST_P(ClosedForm, EveryInstantMatchesTheReferenceModel) {
   EXPECT_GT(rep.sync, 0u);  // heterogeneous gamma: the sync rule acts
   EXPECT_GE(rep.max_round, 2);
   EXPECT_LT(rep.max_value_dev, 1e-12);
+  // Every change of a real agent's rate, counted from the rates the reference recomputes
+  // after each round (at least one per real agent's broadcast, more where cascades go on).
+  EXPECT_EQ(driver.kinks_total(), rep.rate_changes);
+  EXPECT_GT(rep.rate_changes, static_cast<std::size_t>(r.n));
   RecordProperty("broadcasts", static_cast<int>(rec.broadcasts.size()));
   std::printf(
       "  %zu broadcasts, %zu instants, %zu threshold checked (%zu tight), %zu sync, "

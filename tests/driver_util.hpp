@@ -152,6 +152,8 @@ struct ReplayReport {
   int max_round = 0;
   double max_dev = 0.0;        ///< max |T - P| over the checked broadcasts
   double max_value_dev = 0.0;  ///< max |broadcast value - reference y(T)|
+  /// Changes of a real agent's rate g_i, those at t = 0 included (Driver::kinks_total()).
+  std::size_t rate_changes = 0;
   std::vector<std::string> errors;
   void error(const std::string& s) {
     if (errors.size() < 20) errors.push_back(s);
@@ -200,6 +202,7 @@ class Reference {
       check_instant(instants[k], rep);
       ++rep.instants;
     }
+    rep.rate_changes = rate_changes_;
     return rep;
   }
 
@@ -234,6 +237,7 @@ class Reference {
         g -= C_(l, i) * tilde_[n_ + l];
         mag += std::abs(C_(l, i) * tilde_[n_ + l]);
       }
+      if (g != s_[i]) ++rate_changes_;
       s_[i] = g;
       mag_[i] = mag;
     }
@@ -399,6 +403,7 @@ class Reference {
   std::vector<double> z_, e_, s_, mag_, tilde_, last_, P_;
   std::vector<char> fired_;
   double tb_ = 0.0;
+  std::size_t rate_changes_ = 0;
 };
 
 }  // namespace etopt_test

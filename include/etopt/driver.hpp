@@ -380,6 +380,12 @@ class Driver {
       s += a.rhs_evaluations();
     return s;
   }
+  /// Changes of a real agent's rate g_i (the slope of its y line) so far, those at t = 0
+  /// included: with the physical layer on, each is a kink of that agent's plant input, i.e. a
+  /// restart of its stepper or one closed-form propagation. The same count with the physical
+  /// layer off (the optimisation layer does not read the plants), so that (run time - run
+  /// time off) / kinks_total() is the physical layer's cost per kink.
+  std::size_t kinks_total() const noexcept { return kinks_; }
   /// The kink budget in force once run() has started (physical layer on): DriverOptions::
   /// kink_budget, or its automatic value for 0.
   std::size_t kink_budget() const noexcept { return kink_budget_; }
@@ -713,6 +719,7 @@ class Driver {
     if (a < n()) {
       auto& ag = agents_[static_cast<std::size_t>(a)];
       if (ag.rate() == r) return;
+      ++kinks_;
       if (!options_.physical) {  // no agent's physical layer is on (initialise())
         ag.set_line_rate(t, r);
         return;
@@ -1714,6 +1721,7 @@ class Driver {
   std::vector<LoggedKink> kink_log_;
   std::vector<Index> phys_dirty_;
   std::uint32_t kink_epoch_ = 1;
+  std::size_t kinks_ = 0;               ///< kinks_total()
   std::size_t kink_budget_ = 1 << 16;   ///< size_kink_log(): the budget, at most 2^32 - 1
   std::size_t agent_kink_budget_ = 64;  ///< options_.agent_kink_budget, at most 65535
   // The batch of start_batch(): written by this thread before it starts and by its prologue
