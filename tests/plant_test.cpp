@@ -1,10 +1,12 @@
 // Tests of etopt/plant.hpp: the Plant concept values of LinearPlant and FunctionPlant at
-// hand-computed points, and their validation.
+// hand-computed points, their validation, and FunctionPlant's nominal increment.
 #include "etopt/plant.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "etopt/ladrc_observer.hpp"
 
 namespace {
 
@@ -45,6 +47,23 @@ TEST(Plant, FunctionPlantEvaluatesItsCallables) {
   EXPECT_THROW(FunctionPlant([](double x, double) { return x; }, NAN,
                              [](double, double, double) { return 0.0; }),
                etopt::invalid_model);
+}
+
+TEST(Plant, FunctionPlantNominalIncrementIsTheCallablesOrTwoNominals) {
+  const auto p = [](double x, double) { return -x - 0.2 * x * x * x; };
+  FunctionPlant fp(p, 2.0, [](double x, double u, double) { return -x + 2.5 * u; });
+  // Without an increment callable: p(e + y) - p(y), the observer's own expression, to the bit.
+  for (double y : {-1.3, 0.0, 0.7, 2.0})
+    for (double e : {-0.25, 1e-9, 0.5})
+      EXPECT_EQ(fp.nominal_increment(y, e, 0.0), p(e + y, 0.0) - p(y, 0.0)) << y << " " << e;
+  // With one: its value, in the observer's control law too ([controller]).
+  fp.set_nominal_increment([](double y, double e, double) { return 10.0 * y + e; });
+  EXPECT_EQ(fp.nominal_increment(0.5, 0.25, 0.0), 5.25);
+  etopt::LadrcObserver<double>::Params op;
+  op.alpha = -4.0;
+  const etopt::LadrcObserver<double> observer(op);
+  const double y = 0.5, ehat = 0.25, ebar = -1.0;
+  EXPECT_DOUBLE_EQ(observer.control(fp, y, ehat, ebar, 0.0), (-4.0 * ehat - ebar - 5.25) / 2.0);
 }
 
 }  // namespace

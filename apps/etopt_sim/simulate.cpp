@@ -189,6 +189,67 @@ class EvalMonitor {
   double window_t_ = 0.0;
 };
 
+/// One term of a plant's right-hand side (p, dp or w) as the run evaluates it: an expression
+/// that is affine in x and free of t (Expression::affine_in_x, checked against muparser's
+/// values) as c0 + c1 x without muparser, the constant 0 not at all, any other by muparser.
+struct Term {
+  Expression expr;
+  std::optional<std::pair<double, double>> affine;
+  bool zero() const { return affine && affine->first == 0.0 && affine->second == 0.0; }
+  double operator()(double x, double t, const std::string& who) const {
+    return affine ? affine->first + affine->second * x : expr.run_value(x, t, 0.0, who);
+  }
+};
+
+/// The plant of agent a as callables. Per right-hand side of the odeint path the observer needs
+/// p(y + e) - p(y) and the rate p(x) + dp(x) + (b + db) u + w(t): for an affine p the increment
+/// is c1 e, and where p and dp are both left to muparser their sum is one expression (one
+/// evaluation instead of two; a non-finite sum is reported by the term that is not finite).
+etopt::FunctionPlant make_plant(const AgentSpec& a, const Term& p, const Term& dp, const Term& w,
+                                std::shared_ptr<EvalMonitor> monitor,
+                                std::optional<etopt::LinearCoefficients> linear) {
+  const std::string who = a.id;
+  const double gain = a.plant.b + a.plant.db;
+  std::optional<Expression> sum;
+  if (!p.affine && !dp.affine) {
+    try {
+      sum = Expression::compile("(" + p.expr.text() + ")+(" + dp.expr.text() + ")",
+                                Expression::x | Expression::t, a.params, p.expr.loc(),
+                                "agent " + who + ": plant.p + plant.dp");
+    } catch (const InputError&) {  // (not expected: both parts compiled) evaluate them apart
+    }
+  }
+  const bool with_dp = !dp.zero(), with_w = !w.zero();
+  etopt::FunctionPlant::Rate rate;
+  if (sum)
+    rate = [p, dp, w, sum = *sum, gain, who, with_w, monitor](double x, double u, double t) {
+      (*monitor)(t);
+      double v;
+      try {
+        v = sum.run_value(x, t, 0.0, who);
+      } catch (const ExpressionFailure&) {
+        p(x, t, who), dp(x, t, who);  // the term that is not finite is the one to name
+        throw;                        // both are: their sum overflowed
+      }
+      v += gain * u;
+      return with_w ? v + w(0.0, t, who) : v;
+    };
+  else
+    rate = [p, dp, w, gain, who, with_dp, with_w, monitor](double x, double u, double t) {
+      (*monitor)(t);
+      double v = p(x, t, who);
+      if (with_dp) v += dp(x, t, who);
+      v += gain * u;
+      return with_w ? v + w(0.0, t, who) : v;
+    };
+  etopt::FunctionPlant plant([p, who](double x, double t) { return p(x, t, who); }, a.plant.b,
+                             std::move(rate), a.plant.lipschitz, a.plant.rho_b, linear);
+  if (p.affine)
+    plant.set_nominal_increment(
+        [c1 = p.affine->second](double, double e, double) { return c1 * e; });
+  return plant;
+}
+
 /// Everything built from the spec.
 struct Model {
   std::unique_ptr<DriverType> driver;
@@ -343,30 +404,23 @@ Model build(const Spec& spec, const RunGuard* guard = nullptr) {
   std::vector<AgentType> agents;
   agents.reserve(static_cast<std::size_t>(n));
   for (const auto& a : spec.agents) {
-    const Expression p = a.plant.p, dp = a.plant.dp, w = a.plant.w;
+    const Term p{a.plant.p, a.plant.p.affine_in_x()}, dp{a.plant.dp, a.plant.dp.affine_in_x()};
+    const Term w{a.plant.w, a.plant.w.affine_in_x()};
     const double gain = a.plant.b + a.plant.db;
     // An exactly linear, time-invariant plant (p = a x, dp = da x, w = 0) can be propagated in
     // closed form between kinks (simulation.integrator.exact_linear).
     std::optional<etopt::LinearCoefficients> linear;
     if (a.plant.given) {
-      const auto pa = p.affine_in_x(), da = dp.affine_in_x(), wa = w.affine_in_x();
+      const auto &pa = p.affine, &da = dp.affine, &wa = w.affine;
       if (pa && da && wa && pa->first == 0.0 && da->first == 0.0 && wa->first == 0.0 &&
           wa->second == 0.0)
         linear = etopt::LinearCoefficients{pa->second, a.plant.b, pa->second + da->second, gain};
     }
     if (linear) ++model.linear_plants;
-    const std::string who = a.id;
-    auto monitor = std::make_shared<EvalMonitor>(guard, who, a.observer.eps);
+    auto monitor = std::make_shared<EvalMonitor>(guard, a.id, a.observer.eps);
     monitor->set_tolerances(spec.sim.rel_tol, spec.sim.abs_tol, spec.sim.max_dt);
-    Plant plant([p, who](double x, double t) { return p.run_value(x, t, 0.0, who); }, a.plant.b,
-                [p, dp, w, gain, who, monitor](double x, double u, double t) {
-                  (*monitor)(t);
-                  return p.run_value(x, t, 0.0, who) + dp.run_value(x, t, 0.0, who) + gain * u +
-                         w.run_value(0.0, t, 0.0, who);
-                },
-                a.plant.lipschitz, a.plant.rho_b, linear);
     etopt::LadrcObserver<double> observer(a.observer, "agent " + a.id + ": observer");
-    agents.emplace_back(a.id, std::move(plant), observer, a.x0);
+    agents.emplace_back(a.id, make_plant(a, p, dp, w, std::move(monitor), linear), observer, a.x0);
   }
 
   // ---- driver

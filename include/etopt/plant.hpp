@@ -65,11 +65,14 @@ class LinearPlant {
   double a_, b_, da_, db_, rho_b_, inverse_b_;
 };
 
-/// A plant given by callables (what etopt_sim builds from expressions).
+/// A plant given by callables (what etopt_sim builds from expressions). The observer's
+/// p(y + e) - p(y) is two calls of the nominal callable, or one of an increment callable where
+/// one is given (set_nominal_increment: e.g. c1 e for an affine p = c0 + c1 x).
 class FunctionPlant {
  public:
   using Nominal = std::function<double(double x, double t)>;
   using Rate = std::function<double(double x, double u, double t)>;
+  using Increment = std::function<double(double y, double e, double t)>;
 
   FunctionPlant(Nominal nominal, double gain, Rate rate,
                 double lipschitz = std::numeric_limits<double>::quiet_NaN(),
@@ -88,6 +91,16 @@ class FunctionPlant {
                           ", expected a finite nonzero input gain");
   }
   double nominal(double x, double t) const { return nominal_(x, t); }
+  /// p(y + e) - p(y): the increment callable if one is set, else the nominal one twice (the
+  /// observer's own expression for a plant without nominal_increment, to the bit).
+  double nominal_increment(double y, double e, double t) const {
+    return increment_ ? increment_(y, e, t) : nominal_(e + y, t) - nominal_(y, t);
+  }
+  /// Sets the increment callable: it must return p(y + e) - p(y) of the nominal callable.
+  FunctionPlant& set_nominal_increment(Increment increment) {
+    increment_ = std::move(increment);
+    return *this;
+  }
   double gain() const noexcept { return gain_; }
   double inverse_gain() const noexcept { return inverse_gain_; }
   double rate(double x, double u, double t) const { return rate_(x, u, t); }
@@ -98,6 +111,7 @@ class FunctionPlant {
  private:
   Nominal nominal_;
   Rate rate_;
+  Increment increment_;
   double gain_, inverse_gain_, lipschitz_, rho_b_;
   std::optional<LinearCoefficients> linear_;
 };

@@ -105,6 +105,17 @@ TEST(Numerical, NonFiniteStateOfABlowingUpPlant) {
   expect_no_non_finite(dir / "out");
 }
 
+TEST(Numerical, ANonFiniteModelErrorIsNamedWhenEvaluatedWithP) {
+  // p and dp both nonlinear: the rate evaluates p + dp as one expression, and a non-finite sum
+  // is still reported by the term that is not finite, with its file position and text.
+  const auto dir = scratch();
+  const Result r = sim_run(dir, {(fault_dir / "nan_model_error.yaml").string()});
+  expect_failed(r, dir / "out", 3, "a",
+                {"numerical failure", "nan_model_error.yaml:7:61", "agent a: plant.dp",
+                 "\"0.05*sqrt(x)\" is nan at x = -"});
+  expect_no_non_finite(dir / "out");
+}
+
 TEST(Numerical, ExplodingStateBeyondTheAutomaticBound) {
   const auto dir = scratch();
   const Result r = sim_run(dir, {(fault_dir / "unstable_plant.yaml").string()});

@@ -147,6 +147,33 @@ TEST(Example1, OptimisationLayerOnly) {
   EXPECT_TRUE(s["final"]["x11"]["u"].is_null());
 }
 
+TEST(Example1, SteppedAffinePlantsAgreeWithTheClosedForm) {
+  // Example 1's plants are exactly linear: closed-form propagation by default; with
+  // exact_linear = false the same plants are stepped by odeint, their p(y + e) - p(y) and
+  // p + dp evaluated from the affine forms. y does not depend on the physical layer (the same
+  // bytes); x agrees with the closed form to the stepper's tolerances.
+  const auto dir = scratch();
+  const Result exact = run({ex1, "--out", (dir / "exact").string(), "-q"}, dir);
+  ASSERT_EQ(exact.code, 0) << exact.err;
+  const Result stepped = run({ex1, "--out", (dir / "stepped").string(), "-q", "--set",
+                              "simulation.integrator.exact_linear=false"},
+                             dir);
+  ASSERT_EQ(stepped.code, 0) << stepped.err;
+  EXPECT_EQ(summary(dir / "exact")["rhs_evaluations"], 0);
+  EXPECT_GT(summary(dir / "stepped")["rhs_evaluations"].get<double>(), 1e4);
+  const auto a = lines(dir / "exact" / "traces.csv"), b = lines(dir / "stepped" / "traces.csv");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 1000u);
+  double worst = 0.0;
+  for (std::size_t k = 1; k < a.size(); ++k) {
+    const auto fa = split(a[k], ','), fb = split(b[k], ',');
+    ASSERT_EQ(fa[3], fb[3]) << "y differs: " << a[k] << " | " << b[k];
+    worst = std::max(worst, std::abs(std::stod(fa[2]) - std::stod(fb[2])));
+  }
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(worst, 0.0) << "the stepped run did not step";
+}
+
 TEST(Example1, ParamsAreDrawnAsConfigMdSpecifies) {
   const auto dir = scratch();
   const Result r = run({ex1, "--out", (dir / "out").string(), "-q", "--set", "seed=7"}, dir);
