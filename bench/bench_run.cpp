@@ -26,6 +26,8 @@
 // dp = "da*x"; cubic and function: p = "a*x - 0.2*x^3", dp = "da*x + 0.1*sin(x)"), one sample
 // at t_end, traces of agent0 only - so that etopt_sim's summary.json gives the same
 // broadcasts_total and the app's cost per kink can be set against the library's.
+#include <malloc.h>
+
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -314,12 +316,18 @@ int run(int argc, char** argv) {
           std::move(pw.base.problem), std::move(pw.base.graph), std::move(pw.base.trigger),
           std::move(pw.agents), pw.base.options);
     };
-    if (plant == "cubic")
-      run_driver(into(with_plants<CubicPlant>(std::move(w), cubic_of)));
-    else if (plant == "function")
-      run_driver(into(with_plants<etopt::FunctionPlant>(
-          std::move(w), [](const Plant& p) { return function_plant(cubic_of(p)); })));
-    else
+    // The nonlinear plants are made from W3's linear agents, which are freed then; malloc_trim
+    // gives their pages back to the system, so that the peak RSS is the run's, not the copy's.
+    if (plant == "cubic") {
+      auto pw = with_plants<CubicPlant>(std::move(w), cubic_of);
+      malloc_trim(0);
+      run_driver(into(std::move(pw)));
+    } else if (plant == "function") {
+      auto pw = with_plants<etopt::FunctionPlant>(
+          std::move(w), [](const Plant& p) { return function_plant(cubic_of(p)); });
+      malloc_trim(0);
+      run_driver(into(std::move(pw)));
+    } else
       run_driver(std::move(w).into_driver());
   }
   const double cpu_s = cpu_seconds() - cpu0;
