@@ -28,7 +28,7 @@ function(etopt_bench_executable name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
 
-etopt_bench_executable(bench_driver bench_driver.cpp)
+etopt_bench_executable(bench_driver bench_driver.cpp bench_nonlinear.cpp)
 target_link_libraries(bench_driver PRIVATE benchmark::benchmark)
 etopt_bench_executable(bench_run bench_run.cpp)
 etopt_bench_executable(bench_check_baseline check_baseline.cpp)

@@ -29,6 +29,7 @@
 #include <etopt/detail/linear_propagator.hpp>
 
 #include "baseline_b.hpp"
+#include "bench_cases.hpp"
 #include "bench_common.hpp"
 #include "workloads.hpp"
 
@@ -52,69 +53,9 @@ const Workload& cached(const Case& c) {
   return *slot;
 }
 
-/// The nonlinear plants of a W3 case on the odeint path: CubicPlant, or CubicPlant as an
-/// etopt::FunctionPlant (workloads.hpp).
-enum class PlantKind { cubic, function };
-
-void set_kinks(benchmark::State& state, std::size_t kinks) {
-  state.counters["kinks"] = static_cast<double>(kinks);
-  state.counters["s_per_kink"] =
-      benchmark::Counter(static_cast<double>(kinks) * static_cast<double>(state.iterations()),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-
-void set_counters(benchmark::State& state, std::size_t broadcasts, std::size_t least, double cpu) {
-  const double total = static_cast<double>(broadcasts) * static_cast<double>(state.iterations());
-  state.counters["cpu_s_per_broadcast"] = cpu / total;
-  state.counters["broadcasts"] = static_cast<double>(broadcasts);
-  state.counters["broadcasts_per_s"] = benchmark::Counter(total, benchmark::Counter::kIsRate);
-  state.counters["s_per_broadcast"] =
-      benchmark::Counter(total, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["min_agent_bcasts"] = static_cast<double>(least);
-}
-
-/// Times run() of fresh drivers from w (any PlantWorkload or Workload).
-template <class W>
-void time_driver(benchmark::State& state, const W& w, double t_end, Index n) {
-  std::size_t broadcasts = 0, least = 0, kinks = 0;
-  double cpu = 0.0;
-  for (auto _ : state) {
-    auto driver = w.make_driver();
-    SamplingObserver obs;
-    const double cpu0 = cpu_seconds();
-    const auto start = std::chrono::steady_clock::now();
-    driver->run(t_end, t_end, obs);
-    state.SetIterationTime(seconds_since(start));
-    cpu += cpu_seconds() - cpu0;
-    benchmark::DoNotOptimize(obs.checksum);
-    broadcasts = driver->broadcasts_total();
-    least = min_agent_broadcasts(*driver);
-    kinks = driver->kinks_total();
-  }
-  set_counters(state, broadcasts, least, cpu);
-  set_kinks(state, kinks);
-  state.counters["n"] = static_cast<double>(n);
-}
-
 void run_driver(benchmark::State& state, Case c) {
   const Workload& w = cached(c);
   time_driver(state, w, w.t_end, w.n());
-}
-
-/// W3 on the odeint path with nonlinear plants (CubicPlant inline, or through FunctionPlant).
-void run_nonlinear(benchmark::State& state, Index n, double t_end, PlantKind kind) {
-  if (kind == PlantKind::cubic) {
-    static std::map<std::pair<Index, double>, std::unique_ptr<PlantWorkload<CubicPlant>>> cache;
-    auto& w = cache[{n, t_end}];
-    if (!w) w = std::make_unique<PlantWorkload<CubicPlant>>(w3_cubic(n, t_end));
-    time_driver(state, *w, w->base.t_end, n);
-  } else {
-    static std::map<std::pair<Index, double>, std::unique_ptr<PlantWorkload<etopt::FunctionPlant>>>
-        cache;
-    auto& w = cache[{n, t_end}];
-    if (!w) w = std::make_unique<PlantWorkload<etopt::FunctionPlant>>(w3_function(n, t_end));
-    time_driver(state, *w, w->base.t_end, n);
-  }
 }
 
 void run_baseline(benchmark::State& state, Case c) {
@@ -306,17 +247,7 @@ void register_all(bool tiny) {
   for (Index n : tiny ? std::vector<Index>{20} : std::vector<Index>{1000, 10000, 100000})
     for (Physical p : all)
       add("etopt", {"W3", n, p, tiny ? 0.3 : 0.0}, tiny);
-  // W3 with nonlinear plants on the odeint path (n = 1e3, 1e4; their kinks are W3's): the
-  // plant as an inline C++ type and as callables.
-  for (Index n : tiny ? std::vector<Index>{20} : std::vector<Index>{1000, 10000})
-    for (PlantKind kind : {PlantKind::cubic, PlantKind::function}) {
-      const std::string name = "etopt/W3/n:" + std::to_string(n) + "/physical:odeint/plant:" +
-                               (kind == PlantKind::cubic ? "cubic" : "function");
-      auto* b =
-          benchmark::RegisterBenchmark(name.c_str(), run_nonlinear, n, tiny ? 0.3 : 0.0, kind);
-      b->UseManualTime()->Unit(benchmark::kMillisecond);
-      if (tiny) b->Iterations(1);
-    }
+  register_nonlinear(tiny);  // bench_nonlinear.cpp
   // W4: n = 100, 1000, 10000 over t_end = 1.
   for (Index n : tiny ? std::vector<Index>{10} : std::vector<Index>{100, 1000, 10000})
     for (Physical p : all)

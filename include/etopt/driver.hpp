@@ -713,16 +713,17 @@ class Driver {
       throw numerical_failure(os.str(), name_of(a), t);
     }
   }
-  /// Sets the rate of agent a at t if it changed (a kink for a real agent's plant).
-  void set_rate(Index a, double t, double r) {
+  /// Sets the rate of agent a at t if it changed (a kink for a real agent's plant); true iff
+  /// that was a kink (the callers add them up into kinks_, once per loop: a store into the
+  /// Driver per kink cost W2 5 %).
+  bool set_rate(Index a, double t, double r) {
     check_finite_rate(a, r, t);
     if (a < n()) {
       auto& ag = agents_[static_cast<std::size_t>(a)];
-      if (ag.rate() == r) return;
-      ++kinks_;
+      if (ag.rate() == r) return false;
       if (!options_.physical) {  // no agent's physical layer is on (initialise())
         ag.set_line_rate(t, r);
-        return;
+        return true;
       }
       // Every agent's physical layer is on (initialise()): the kink goes to the driver's log,
       // an append at its end, instead of the agent's own queue (a cold heap block per kink at
@@ -732,10 +733,11 @@ class Driver {
       ++h.kinks;
       kink_log_.push_back(LoggedKink{{t, ag.y(t), r}, static_cast<std::uint32_t>(a)});
       if (kink_log_.size() >= kink_budget_ || h.kinks >= agent_kink_budget_) start_batch(t, false);
-    } else {
-      auto& v = virt_[static_cast<std::size_t>(a - n())];
-      if (v.rate() != r) v.set_rate(t, r);
+      return true;
     }
+    auto& v = virt_[static_cast<std::size_t>(a - n())];
+    if (v.rate() != r) v.set_rate(t, r);
+    return false;
   }
   double broadcast(Index a, double t) {
     double v;
@@ -1154,7 +1156,7 @@ class Driver {
       hot_[static_cast<std::size_t>(n() + l)].per.updates = 0;
     }
     for (Index i = 0; i < nn; ++i)
-      set_rate(i, t, compute_g(i));
+      kinks_ += set_rate(i, t, compute_g(i));
     for (Index l = 0; l < mm; ++l)
       set_rate(nn + l, t, row_active_[static_cast<std::size_t>(l)] ? resid(l) : 0.0);
   }
@@ -1318,11 +1320,13 @@ class Driver {
             mark(dirty_, f.index);
         }
       }
+      std::size_t kinks = 0;
       for (Index a : dirty_) {
         const double r = a < nn ? compute_g(a) : resid(a - nn);
-        set_rate(a, T, r);
+        kinks += set_rate(a, T, r);
         touch(a);
       }
+      kinks_ += kinks;
       // Candidates of the next round: rate changed, or a G^a-neighbour broadcast now.
       candidates_ = dirty_;
       for (Index a : firing_)
@@ -1427,7 +1431,7 @@ class Driver {
         sync_active();
         rebuild_structure();
         for (Index i = 0; i < nn; ++i)
-          if (!agent_active(i)) set_rate(i, T, 0.0);
+          if (!agent_active(i)) kinks_ += set_rate(i, T, 0.0);
         break;
       }
     }
@@ -1721,7 +1725,6 @@ class Driver {
   std::vector<LoggedKink> kink_log_;
   std::vector<Index> phys_dirty_;
   std::uint32_t kink_epoch_ = 1;
-  std::size_t kinks_ = 0;               ///< kinks_total()
   std::size_t kink_budget_ = 1 << 16;   ///< size_kink_log(): the budget, at most 2^32 - 1
   std::size_t agent_kink_budget_ = 64;  ///< options_.agent_kink_budget, at most 65535
   // The batch of start_batch(): written by this thread before it starts and by its prologue
@@ -1741,6 +1744,7 @@ class Driver {
   bool batch_to_t_ = true;       ///< a catch-up's batch: its agents' plants to batch_t_
   std::size_t batch_parts_ = 1;  ///< a dense batch's parts (run_batch_part())
   std::optional<KktSolution> optimum_;
+  std::size_t kinks_ = 0;  ///< kinks_total() (last: the members above keep their offsets)
 };
 
 }  // namespace etopt
