@@ -714,8 +714,7 @@ class Driver {
     }
   }
   /// Sets the rate of agent a at t if it changed (a kink for a real agent's plant); true iff
-  /// that was a kink (the callers add them up into kinks_, once per loop: a store into the
-  /// Driver per kink cost W2 5 %).
+  /// that was a kink (the callers add them up into kinks_).
   bool set_rate(Index a, double t, double r) {
     check_finite_rate(a, r, t);
     if (a < n()) {
@@ -1744,7 +1743,7 @@ class Driver {
   bool batch_to_t_ = true;       ///< a catch-up's batch: its agents' plants to batch_t_
   std::size_t batch_parts_ = 1;  ///< a dense batch's parts (run_batch_part())
   std::optional<KktSolution> optimum_;
-  std::size_t kinks_ = 0;  ///< kinks_total() (last: the members above keep their offsets)
+  std::size_t kinks_ = 0;  ///< kinks_total()
 };
 
 }  // namespace etopt
