@@ -206,7 +206,7 @@ struct Term {
 /// is c1 e, and where p and dp are both left to muparser their sum is one expression (one
 /// evaluation instead of two; a non-finite sum is reported by the term that is not finite).
 etopt::FunctionPlant make_plant(const AgentSpec& a, const Term& p, const Term& dp, const Term& w,
-                                std::shared_ptr<EvalMonitor> monitor,
+                                const std::shared_ptr<EvalMonitor>& monitor,
                                 std::optional<etopt::LinearCoefficients> linear) {
   const std::string who = a.id;
   const double gain = a.plant.b + a.plant.db;
@@ -420,7 +420,7 @@ Model build(const Spec& spec, const RunGuard* guard = nullptr) {
     auto monitor = std::make_shared<EvalMonitor>(guard, a.id, a.observer.eps);
     monitor->set_tolerances(spec.sim.rel_tol, spec.sim.abs_tol, spec.sim.max_dt);
     etopt::LadrcObserver<double> observer(a.observer, "agent " + a.id + ": observer");
-    agents.emplace_back(a.id, make_plant(a, p, dp, w, std::move(monitor), linear), observer, a.x0);
+    agents.emplace_back(a.id, make_plant(a, p, dp, w, monitor, linear), observer, a.x0);
   }
 
   // ---- driver
