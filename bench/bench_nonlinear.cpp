@@ -18,19 +18,23 @@ namespace {
 /// etopt::FunctionPlant (workloads.hpp).
 enum class PlantKind { cubic, function };
 
+/// make(n, t_end), built once per (n, t_end).
+template <class P>
+const PlantWorkload<P>& cached(Index n, double t_end, PlantWorkload<P> (*make)(Index, double)) {
+  static std::map<std::pair<Index, double>, std::unique_ptr<PlantWorkload<P>>> cache;
+  auto& w = cache[{n, t_end}];
+  if (!w) w = std::make_unique<PlantWorkload<P>>(make(n, t_end));
+  return *w;
+}
+
 /// W3 on the odeint path with nonlinear plants (CubicPlant inline, or through FunctionPlant).
 void run_nonlinear(benchmark::State& state, Index n, double t_end, PlantKind kind) {
   if (kind == PlantKind::cubic) {
-    static std::map<std::pair<Index, double>, std::unique_ptr<PlantWorkload<CubicPlant>>> cache;
-    auto& w = cache[{n, t_end}];
-    if (!w) w = std::make_unique<PlantWorkload<CubicPlant>>(w3_cubic(n, t_end));
-    time_driver(state, *w, w->base.t_end, n);
+    const auto& w = cached(n, t_end, w3_cubic);
+    time_driver(state, w, w.base.t_end, n);
   } else {
-    static std::map<std::pair<Index, double>, std::unique_ptr<PlantWorkload<etopt::FunctionPlant>>>
-        cache;
-    auto& w = cache[{n, t_end}];
-    if (!w) w = std::make_unique<PlantWorkload<etopt::FunctionPlant>>(w3_function(n, t_end));
-    time_driver(state, *w, w->base.t_end, n);
+    const auto& w = cached(n, t_end, w3_function);
+    time_driver(state, w, w.base.t_end, n);
   }
 }
 

@@ -38,7 +38,6 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <type_traits>
 #include <utility>
 
 #include "baseline_b.hpp"
@@ -309,24 +308,20 @@ int run(int argc, char** argv) {
       stats = obs.stats;
       digest = obs.checksum;
     };
-    // The model is moved into the Driver (no second copy) for every plant type.
-    const auto into = [](auto&& pw) {
-      using P = typename std::decay_t<decltype(pw.agents)>::value_type::PlantType;
-      return std::make_unique<etopt::Driver<P>>(
-          std::move(pw.base.problem), std::move(pw.base.graph), std::move(pw.base.trigger),
-          std::move(pw.agents), pw.base.options);
-    };
     // The nonlinear plants are made from W3's linear agents, which are freed then; malloc_trim
     // gives their pages back to the system, so that the peak RSS is the run's, not the copy's.
+    // The model is moved into the Driver (no second copy) for every plant type.
+    // (Named, so that with_plants' moved-from copy of the model is gone before the run.)
+    const auto run_converted = [&](auto& pw) {
+      malloc_trim(0);
+      run_driver(std::move(pw).into_driver());
+    };
     if (plant == "cubic") {
       auto pw = with_plants<CubicPlant>(std::move(w), cubic_of);
-      malloc_trim(0);
-      run_driver(into(std::move(pw)));
+      run_converted(pw);
     } else if (plant == "function") {
-      auto pw = with_plants<etopt::FunctionPlant>(
-          std::move(w), [](const Plant& p) { return function_plant(cubic_of(p)); });
-      malloc_trim(0);
-      run_driver(into(std::move(pw)));
+      auto pw = with_plants<etopt::FunctionPlant>(std::move(w), function_of);
+      run_converted(pw);
     } else
       run_driver(std::move(w).into_driver());
   }

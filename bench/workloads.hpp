@@ -342,6 +342,12 @@ struct PlantWorkload {
     return std::make_unique<etopt::Driver<P>>(base.problem, base.graph, base.trigger, agents,
                                               base.options);
   }
+  /// A driver that takes the model over (no second copy: for memory measurements).
+  std::unique_ptr<etopt::Driver<P>> into_driver() && {
+    return std::make_unique<etopt::Driver<P>>(std::move(base.problem), std::move(base.graph),
+                                              std::move(base.trigger), std::move(agents),
+                                              base.options);
+  }
 };
 template <class P, class Make>
 PlantWorkload<P> with_plants(Workload base, Make make) {
@@ -357,12 +363,15 @@ inline CubicPlant cubic_of(const Plant& p) {
   const auto lc = *p.linear();
   return CubicPlant{lc.a, lc.b, lc.true_a - lc.a, lc.true_b - lc.b};
 }
+/// The same as a FunctionPlant.
+inline etopt::FunctionPlant function_of(const Plant& p) {
+  return function_plant(cubic_of(p));
+}
 inline PlantWorkload<CubicPlant> w3_cubic(Index n, double t_end = 0.0) {
   return with_plants<CubicPlant>(w3(n, Physical::odeint, t_end), cubic_of);
 }
 inline PlantWorkload<etopt::FunctionPlant> w3_function(Index n, double t_end = 0.0) {
-  return with_plants<etopt::FunctionPlant>(
-      w3(n, Physical::odeint, t_end), [](const Plant& p) { return function_plant(cubic_of(p)); });
+  return with_plants<etopt::FunctionPlant>(w3(n, Physical::odeint, t_end), function_of);
 }
 
 /// Smallest per-agent broadcast count of a finished run (real and virtual agents).
