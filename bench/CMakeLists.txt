@@ -2,6 +2,8 @@
 #   bench_driver           Google Benchmark cases: the Driver on W1..W4, baseline B
 #   bench_run              one whole run of one workload per process (peak RSS, long rows)
 #   bench_check_baseline   baseline B gives the driver's broadcast sequence
+#   bench_expression       etopt_sim's plant expressions (muparser) against C++ callables
+#                          (only where etopt_sim is built)
 # Always optimised: Release (-O3) or RelWithDebInfo as configured, else -O2 is added (a Debug
 # benchmark measures nothing useful). -g unless ETOPT_BENCH_DEBUG_INFO=OFF, so that perf /
 # callgrind name source lines.
@@ -42,6 +44,14 @@ set_tests_properties(bench_smoke bench_baseline_matches_driver bench_run_smoke
                      PROPERTIES LABELS bench TIMEOUT 300)
 set_tests_properties(bench_baseline_matches_driver PROPERTIES
                      PASS_REGULAR_EXPRESSION "baseline B matches the driver")
+
+# The cost of etopt_sim's expressions, where the simulator is built (it links its core).
+if(TARGET etopt_sim_core)
+  etopt_bench_executable(bench_expression bench_expression.cpp)
+  target_link_libraries(bench_expression PRIVATE etopt_sim_core benchmark::benchmark)
+  add_test(NAME bench_expression_smoke COMMAND bench_expression --tiny --benchmark_min_time=0)
+  set_tests_properties(bench_expression_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()
 
 # app_per_kink.sh once at a tiny size, where the simulator is built too: it checks that
 # bench_run --write-config gives etopt_sim the same workload (the same broadcasts).

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # bench/run_table.sh OUTDIR [BUILD] - every row of bench/README.md's table, raw outputs in OUTDIR
 # (time_process.txt, bench_*.txt: Google Benchmark, run_*.txt + run_*.time: bench_run under
-# GNU time, app_per_kink_*.txt: bench/app_per_kink.sh, w4.txt, log.txt: the time and load
+# GNU time, app_per_kink_*.txt: bench/app_per_kink.sh, bench_expression.txt, w4.txt, log.txt: the time and load
 # average before each step). BUILD: the build
 # folder (default build-bench), configured with
 #   cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DETOPT_BUILD_BENCH=ON
-#   cmake --build build-bench -j2 --target bench_driver bench_run etopt_sim
+#   cmake --build build-bench -j2 --target bench_driver bench_run bench_expression etopt_sim
 # Takes about 35 minutes on the 2-core machine of bench/README.md.
 set -u
 out=${1:?usage: bench/run_table.sh OUTDIR [BUILD]}
@@ -49,6 +49,8 @@ log "app per kink"
 for p in cubic linear; do
   bench/app_per_kink.sh --bench "$B"/bench_run --sim "$build"/apps/etopt_sim/etopt_sim --plant $p --runs 5 > "$out/app_per_kink_$p.txt" 2>&1
 done
+log "expressions"
+"$B"/bench_expression --benchmark_repetitions=3 --benchmark_report_aggregates_only=true > "$out/bench_expression.txt" 2>&1
 log "W4 scaling"
 for n in 100 1000 10000; do "$B"/bench_run W4 --n $n --physical off; "$B"/bench_run W4 --n $n --physical exact; done > "$out/w4.txt" 2>&1
 log "done"
