@@ -8,6 +8,8 @@
 //   expression/p+dp                  their sum as one expression (what etopt_sim evaluates)
 //   expression/increment:fused       p(x + z) - p(x) as one expression
 //   expression/increment:two_calls   p(x + z) - p(x) as two evaluations of p (what it does)
+//   expression/cube:{variable,sum,product}   x^3, (x + z)^3 and (x + z)*(x + z)*(x + z): why
+//                                    the fused increment is slower than two calls
 //   callable/...                     the same as std::function<double(double, double)>
 // Each case evaluates at a new x every call (x moves by 1e-9), so no result is reused.
 //
@@ -93,6 +95,10 @@ int main(int argc, char** argv) {
   add(benchmark::RegisterBenchmark("expression/increment:fused", run_expression,
                                    "(a*(x + z) - 0.2*(x + z)^3) - (a*x - 0.2*x^3)"));
   add(benchmark::RegisterBenchmark("expression/increment:two_calls", run_two_calls));
+  add(benchmark::RegisterBenchmark("expression/cube:variable", run_expression, "x^3"));
+  add(benchmark::RegisterBenchmark("expression/cube:sum", run_expression, "(x + z)^3"));
+  add(benchmark::RegisterBenchmark("expression/cube:product", run_expression,
+                                   "(x + z)*(x + z)*(x + z)"));
   add(benchmark::RegisterBenchmark("callable/p", run_callable,
                                    [](double x, double) { return p(x); }));
   add(benchmark::RegisterBenchmark("callable/p+dp", run_callable,
