@@ -23,7 +23,8 @@
 // --write-config DIR (W3 only) writes the same workload as etopt_sim input instead of running
 // it - DIR/config.yaml, network.yaml, problem.yaml: every draw (costs, rows, x0, plants, the
 // n + m gammas and r_mins) to 17 digits, the plants as expressions (linear: p = "a*x",
-// dp = "da*x"; cubic and function: p = "a*x - 0.2*x^3", dp = "da*x + 0.1*sin(x)"), one sample
+// dp = "da*x"; cubic and function: p = "a*x - c*x^3", dp = "da*x + k*sin(x)" with CubicPlant's
+// c = 0.2 and k = 0.1), one sample
 // at t_end, traces of agent0 only - so that etopt_sim's summary.json gives the same
 // broadcasts_total and the app's cost per kink can be set against the library's.
 #include <malloc.h>
@@ -87,19 +88,24 @@ void write_config(const Workload& w, const std::string& dir, bool cubic) {
   };
   const Index n = w.n(), m = w.m();
   const auto row = [](Index l) { return "r" + std::to_string(l); };
+  // CubicPlant's own c and k (workloads.hpp), so that the app runs the library's plant.
+  const CubicPlant shape{};
+  const std::string cube = cubic ? " - " + g17(shape.c) + "*x^3" : "";
+  const std::string sine = cubic ? " + " + g17(shape.k) + "*sin(x)" : "";
   {
     auto out = open("network.yaml");
     out << "# W3 (bench_run --write-config): n = " << n << ", plants "
-        << (cubic ? "p = a x - 0.2 x^3, dp = da x + 0.1 sin(x)" : "linear") << "\nagents:\n";
+        << (cubic ? "p = a*x" + cube + ", dp = da*x" + sine : std::string("linear"))
+        << "\nagents:\n";
     for (const auto& a : w.agents) {
       const auto lc = *a.plant().linear();
       const auto& op = a.observer().params();
       const std::string pa = g17(lc.a), da = g17(lc.true_a - lc.a);
       out << "  - id: " << a.name() << "\n    x0: " << g17(a.state()[0]) << "\n    plant: {p: \""
-          << pa << "*x" << (cubic ? " - 0.2*x^3" : "") << "\", b: " << g17(lc.b) << ", dp: \"" << da
-          << "*x" << (cubic ? " + 0.1*sin(x)" : "") << "\", db: " << g17(lc.true_b - lc.b)
-          << "}\n    observer: {eps: " << g17(op.eps) << ", k1: " << g17(op.k1)
-          << ", k2: " << g17(op.k2) << ", alpha: " << g17(op.alpha) << "}\n";
+          << pa << "*x" << cube << "\", b: " << g17(lc.b) << ", dp: \"" << da << "*x" << sine
+          << "\", db: " << g17(lc.true_b - lc.b) << "}\n    observer: {eps: " << g17(op.eps)
+          << ", k1: " << g17(op.k1) << ", k2: " << g17(op.k2) << ", alpha: " << g17(op.alpha)
+          << "}\n";
     }
     out << "edges:\n";
     for (Index i = 0; i < n; ++i)
