@@ -329,8 +329,24 @@ TEST(DriverScenario, SimultaneousChangesAreOneInstantAndChecked) {
   e.schedule(ScenarioChange::rhs_value(1.0, 0, 1.2));
   Recorder re;
   const std::string msg = invalid_model_message([&] { e.run(2.0, 0.0, re); });
-  EXPECT_TRUE(contains(msg, "scenario")) << msg;
-  EXPECT_TRUE(contains(msg, "inconsistent")) << msg;
+  // Named by the change (its default label), then what is wrong.
+  EXPECT_EQ(msg.rfind("scenario change at t = 1: constraints are inconsistent", 0), 0u) << msg;
+  // Two changes at one instant: both labels, in schedule order.
+  Driver<LinearPlant> f(p, etopt_test::example1_graph(), auto_trigger(p),
+                        etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+  auto first = ScenarioChange::rhs_value(1.0, 0, 1.2);
+  first.label = "entry A";
+  auto second = ScenarioChange::rhs_scale(1.0, 1, 1.0);
+  second.label = "entry B";
+  f.schedule(first);
+  f.schedule(second);
+  Recorder rf;
+  const std::string both = invalid_model_message([&] { f.run(2.0, 0.0, rf); });
+  EXPECT_EQ(both.rfind("the scenario changes at t = 1 (entry A, entry B): constraints are "
+                       "inconsistent",
+                       0),
+            0u)
+      << both;
 }
 
 TEST(DriverScenario, DisconnectFreezesTheAgentAndTheOthersReachTheReducedOptimum) {

@@ -1453,7 +1453,15 @@ class Driver {
     try {
       problem_.check_consistency();
     } catch (const invalid_model& e) {
-      throw invalid_model("scenario changes at t = " + num(T) + ": " + e.what());
+      // Named by the changes of this instant (their labels: etopt_sim's give file:line).
+      std::string which = scenario_[next_scenario_].label;
+      if (last - next_scenario_ > 1) {
+        which = "the scenario changes at t = " + num(T) + " (" + which;
+        for (std::size_t k = next_scenario_ + 1; k < last; ++k)
+          which += ", " + scenario_[k].label;
+        which += ")";
+      }
+      throw invalid_model(which + ": " + e.what());
     }
     next_scenario_ = last;
     const Index nn = n(), mm = m();

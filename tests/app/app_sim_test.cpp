@@ -283,6 +283,25 @@ TEST(Example1, DisconnectedAgentLeavesTheProblem) {
   }
 }
 
+TEST(Example1, ScenarioThatMakesTheRowsInconsistentNamesItsEntry) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  // Example 1's rows have rank 3 (agent1 + agent2 = task1 + task2 as rows), so their right-hand
+  // sides must keep d_agent1 + d_agent2 = d_task1 + d_task2; scaling agent1's alone breaks that,
+  // found only when the change is applied (t = 5).
+  const std::string entry = "scenario=[{at: 5, rhs: {constraint: agent1, scale: 1.2}}]";
+  const Result r =
+      run({ex1, "--out", out.string(), "-q", "--set", "simulation.t_end=6", "--set", entry}, dir);
+  ASSERT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--set " + entry + ": scenario[0] (t = 5): constraints are inconsistent"),
+            std::string::npos)
+      << r.err;
+  const Json s = summary(out);
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_EQ(s["exit_code"], 2);
+  EXPECT_FALSE(fs::exists(out / "traces.csv"));
+}
+
 // ---- expression costs, nonlinear plants, every rule
 // ----------------------------------------------
 
