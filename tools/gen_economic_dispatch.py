@@ -442,7 +442,8 @@ agent is adjacent to all 59 generators (it needs C y~ - d), so it acts as a hub 
 both forms, and the ring + chords only defines the neighbourhoods of the sync rule
 and the connectivity check at the disconnection.
 
-Measured (etopt_sim, seed 1, config_static.yaml with the `lagrangian` overridden),
+Measured (etopt_sim, seed 1, config_static.yaml with `--set simulation.t_end=60` and the
+`lagrangian` overridden),
 max_i |P_i - P_i*| at t:
 
 ```

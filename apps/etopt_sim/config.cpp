@@ -10,6 +10,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 
 #include "etopt/cost.hpp"
 #include "etopt/error.hpp"
@@ -381,17 +382,22 @@ void Reader::read_per_agent(const Node* node, const std::string& key, PerAgent& 
     return;
   }
   if (!node->is_map()) bad(*node, name, expected);
-  std::vector<std::string> names;
-  names.reserve(out.value.size());
-  for (int a = 0; a < s_.n() + s_.m(); ++a)
-    names.push_back(s_.name_of(a));
+  // By name (a mapping may hold every agent and constraint: a scan per key was quadratic).
+  std::unordered_map<std::string, std::size_t> index;
+  index.reserve(out.value.size());
+  for (int a = s_.n() + s_.m() - 1; a >= 0; --a)  // the first of equal names wins, as a scan's
+    index[s_.name_of(a)] = static_cast<std::size_t>(a);
   for (const auto& e : node->map) {
-    auto it = std::find(names.begin(), names.end(), e.key);
-    if (it == names.end())
+    auto it = index.find(e.key);
+    if (it == index.end()) {
+      std::vector<std::string> names;
+      for (int a = 0; a < s_.n() + s_.m(); ++a)
+        names.push_back(s_.name_of(a));
       throw InputError(e.key_loc, name + ": '" + e.key +
                                       "' is neither an agent id nor a constraint name" +
                                       did_you_mean(e.key, names));
-    const auto a = static_cast<std::size_t>(it - names.begin());
+    }
+    const std::size_t a = it->second;
     out.value[a] = one(e.value, name + "." + e.key);
     out.loc[a] = e.value.loc;
   }

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <set>
 
@@ -170,10 +171,7 @@ namespace {
 /// own text, so functions and constants need no special handling here.
 class AffineAnalysis {
  public:
-  AffineAnalysis(const std::string& text, const Params& params) : s_(text) {
-    for (const auto& p : params)
-      constants_.DefineConst(p.first, p.second);
-  }
+  AffineAnalysis(const std::string& text, const Params& params) : s_(text), params_(params) {}
   std::optional<std::pair<double, double>> run() {
     try {
       tokenize();
@@ -241,13 +239,48 @@ class AffineAnalysis {
     if (peek() && peek()->kind == kind) return ++pos_, true;
     return false;
   }
-  /// The affine form of f, evaluating it with muparser if it does not contain x.
+  /// The affine form of f, evaluating it with muparser if it does not contain x. A signed
+  /// decimal number (the usual coefficient) is read directly: the value muparser gives it (its
+  /// reader is the C library's, the sign exact), without a second muparser per expression,
+  /// which cost ~20 us and 6 KB each (a 1e5-agent network reads 2e5 plant coefficients).
   Form value(const Form& f) {
     if (f.has_x) return f;
-    constants_.SetExpr(s_.substr(f.begin, f.end - f.begin));
-    const double v = constants_.Eval();
+    const std::string text = s_.substr(f.begin, f.end - f.begin);
+    double v;
+    if (!number(text, v)) {
+      if (!constants_) {
+        constants_.emplace();
+        for (const auto& p : params_)
+          constants_->DefineConst(p.first, p.second);
+      }
+      constants_->SetExpr(text);
+      v = constants_->Eval();
+    }
     if (!std::isfinite(v)) throw Fail{};
     return {false, v, 0.0, f.begin, f.end};
+  }
+  /// True if text is [+-]digits[.digits][e[+-]digits] (at least one digit before the exponent)
+  /// and v its value.
+  static bool number(const std::string& text, double& v) {
+    std::size_t i = 0, digits = 0;
+    const auto digit = [&text](std::size_t k) {
+      return k < text.size() && std::isdigit(static_cast<unsigned char>(text[k]));
+    };
+    if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+    for (; digit(i); ++i) ++digits;
+    if (i < text.size() && text[i] == '.')
+      for (++i; digit(i); ++i) ++digits;
+    if (digits == 0) return false;
+    if (i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
+      ++i;
+      if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+      if (!digit(i)) return false;
+      while (digit(i)) ++i;
+    }
+    if (i != text.size()) return false;
+    char* end = nullptr;
+    v = std::strtod(text.c_str(), &end);
+    return end == text.c_str() + text.size();
   }
   Form expr() {
     Form f = term();
@@ -347,7 +380,8 @@ class AffineAnalysis {
   }
 
   const std::string& s_;
-  mu::Parser constants_;
+  const Params& params_;
+  std::optional<mu::Parser> constants_;  ///< made at the first subexpression that needs it
   std::vector<Token> tokens_;
   std::size_t pos_ = 0;
 };

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
 
 namespace etopt_sim {
 
@@ -91,6 +92,9 @@ std::size_t node_budget(std::size_t bytes) {
 /// (&a [*a]) makes yaml-cpp's node graph cyclic, which would recurse until the stack overflows.
 constexpr int max_depth = 1000;
 
+/// Mappings up to this length look for a duplicate key by scanning (configs' own sections).
+constexpr std::size_t kShortMap = 16;
+
 Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file,
              const std::string& dir, std::size_t& budget, int depth = 0) {
   Node n;
@@ -123,8 +127,12 @@ Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file
       for (const auto& item : y)
         n.seq.push_back(convert(item, file, dir, budget, depth + 1));
       break;
-    case YAML::NodeType::Map:
+    case YAML::NodeType::Map: {
       n.kind = Node::Kind::map;
+      // The keys seen so far by position, once the mapping is long (per-agent mappings such as
+      // problem.costs or simulation.trigger.gamma hold every agent: a scan of the earlier keys
+      // per key made reading 1e5 agents quadratic).
+      std::unordered_map<std::string, std::size_t> seen;
       for (auto it = y.begin(); it != y.end(); ++it) {
         Entry e;
         e.key_loc = make_loc(file, it->first.Mark());
@@ -132,7 +140,17 @@ Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file
           throw InputError(e.key_loc, "a mapping key must be a plain name, got a " +
                                           std::string(it->first.IsMap() ? "mapping" : "list"));
         e.key = it->first.Scalar();
-        if (const Entry* first = n.find_entry(e.key))
+        const Entry* first = nullptr;
+        if (n.map.size() < kShortMap) {
+          first = n.find_entry(e.key);
+        } else {
+          if (seen.empty())
+            for (std::size_t k = 0; k < n.map.size(); ++k)
+              seen.emplace(n.map[k].key, k);
+          const auto [at, inserted] = seen.emplace(e.key, n.map.size());
+          if (!inserted) first = &n.map[at->second];
+        }
+        if (first)
           throw InputError(e.key_loc, "duplicate key '" + e.key + "' (first given at " +
                                           first->key_loc.text() + "); expected each key once");
         e.value = convert(it->second, file, dir, budget, depth + 1);
@@ -141,6 +159,7 @@ Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file
         n.map.push_back(std::move(e));
       }
       break;
+    }
   }
   return n;
 }

@@ -8,11 +8,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "config.hpp"
+#include "expression.hpp"
 #include "limits.hpp"
 #include "output.hpp"
 #include "simulate.hpp"
@@ -120,6 +122,141 @@ TEST(InMemory, DocumentsServedByTheLoaderCallback) {
   std::ostringstream report;
   etopt_sim::validate(spec, report);
   EXPECT_NE(report.str().find("n = 2 agents"), std::string::npos) << report.str();
+}
+
+// Long mappings (per-agent ones hold every agent) find a repeated key through an index
+// instead of a scan: the same error, at the repeat, naming the first.
+TEST(LongMapping, DuplicateKeyIsFoundWhereverItIs) {
+  for (const int count : {3, 16, 17, 40}) {
+    for (const int repeat_of : {0, count / 2, count - 1}) {
+      std::string text = "{";
+      for (int k = 0; k < count; ++k)
+        text += "k" + std::to_string(k) + ": " + std::to_string(k) + ", ";
+      text += "k" + std::to_string(repeat_of) + ": 99, later: 1}";
+      try {
+        etopt_sim::parse_yaml_document(text, "m.yaml");
+        ADD_FAILURE() << "no error for " << text;
+      } catch (const etopt_sim::InputError& e) {
+        const std::string msg = e.what();
+        const std::string key = "k" + std::to_string(repeat_of);
+        EXPECT_NE(msg.find("duplicate key '" + key + "'"), std::string::npos) << msg;
+        // The first occurrence's column: "{" then "kJ: J, " for every earlier key.
+        std::size_t column = 2;
+        for (int k = 0; k < repeat_of; ++k)
+          column += ("k" + std::to_string(k) + ": " + std::to_string(k) + ", ").size();
+        EXPECT_NE(msg.find("(first given at m.yaml:1:" + std::to_string(column) + ")"),
+                  std::string::npos)
+            << msg;
+      }
+    }
+    // Without the repeat: every key kept, in file order.
+    std::string text = "{";
+    for (int k = 0; k < count; ++k)
+      text += "k" + std::to_string(k) + ": " + std::to_string(k) + (k + 1 < count ? ", " : "}");
+    const etopt_sim::Node n = etopt_sim::parse_yaml_document(text, "m.yaml");
+    ASSERT_EQ(n.map.size(), static_cast<std::size_t>(count));
+    for (int k = 0; k < count; ++k)
+      EXPECT_EQ(n.map[static_cast<std::size_t>(k)].key, "k" + std::to_string(k));
+  }
+}
+
+TEST(LongMapping, PerAgentGammaByNameOverManyAgents) {
+  // 40 agents on a path, 39 rows; gamma given for every agent and row by name, one wrong name.
+  const int n = 40;
+  auto documents = [n](bool wrong_name) {
+    std::string costs, rows, agents, edges, gamma;
+    for (int i = 0; i < n; ++i) {
+      const std::string id = "a" + std::to_string(i);
+      costs += id + ": {a: 1}, ";
+      agents += "{id: " + id + "}, ";
+      gamma += id + ": " + std::to_string(0.001 * (i + 1)) + ", ";
+      if (i + 1 < n) {
+        const std::string next = "a" + std::to_string(i + 1), row = "r" + std::to_string(i);
+        rows += "{name: " + row + ", terms: {" + id + ": 1, " + next + ": 1}, rhs: 1}, ";
+        edges += "[" + id + ", " + next + "], ";
+        gamma += (wrong_name && i == 20 ? std::string("r20x") : row) + ": " +
+                 std::to_string(0.0005 * (i + 1)) + ", ";
+      }
+    }
+    return std::make_pair(
+        "network: network.yaml\nproblem: {costs: {" + costs + "}, constraints: [" + rows +
+            "]}\nsimulation: {t_end: 1, physical: false, trigger: {gamma: {" + gamma + "}}}\n",
+        "agents: [" + agents + "]\nedges: [" + edges + "]\n");
+  };
+  for (const bool wrong : {false, true}) {
+    const auto docs = documents(wrong);
+    etopt_sim::LoadOptions o;
+    o.read_file = [&docs](const std::string& path, const etopt_sim::Loc*) {
+      return etopt_sim::parse_yaml_document(path == "mem/config.yaml" ? docs.first : docs.second,
+                                            path);
+    };
+    if (wrong) {
+      try {
+        load("mem/config.yaml", o);
+        ADD_FAILURE() << "no error for the name r20x";
+      } catch (const etopt_sim::InputError& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("'r20x' is neither an agent id nor a constraint name"),
+                  std::string::npos)
+            << msg;
+        EXPECT_NE(msg.find("r20"), std::string::npos) << msg;
+      }
+      continue;
+    }
+    const etopt_sim::Spec spec = load("mem/config.yaml", o);
+    ASSERT_EQ(spec.n(), n);
+    ASSERT_EQ(spec.m(), n - 1);
+    const auto& g = spec.sim.trigger.gamma.value;
+    ASSERT_EQ(g.size(), static_cast<std::size_t>(2 * n - 1));
+    for (int i = 0; i < n; ++i) {
+      ASSERT_TRUE(g[static_cast<std::size_t>(i)].has_value()) << i;
+      EXPECT_DOUBLE_EQ(*g[static_cast<std::size_t>(i)], 0.001 * (i + 1)) << "agent " << i;
+    }
+    for (int l = 0; l + 1 < n; ++l) {
+      ASSERT_TRUE(g[static_cast<std::size_t>(n + l)].has_value()) << l;
+      EXPECT_DOUBLE_EQ(*g[static_cast<std::size_t>(n + l)], 0.0005 * (l + 1)) << "row " << l;
+    }
+  }
+}
+
+// Expression::affine_in_x: the (c0, c1) that the run uses instead of muparser for linear
+// terms, against coefficients computed here in C++ from the same literals.
+TEST(Affine, CoefficientsOfLinearTextsAndNoneForOthers) {
+  using etopt_sim::Expression;
+  const etopt_sim::Params params = {{"k", 0.25}, {"c", -3.0}};
+  etopt_sim::Loc where;
+  where.source = std::make_shared<const std::string>("affine test");
+  auto affine = [&](const std::string& text) {
+    return Expression::compile(text, Expression::x | Expression::t, params, where, "test")
+        .affine_in_x();
+  };
+  struct Case {
+    const char* text;
+    double c0, c1;
+  };
+  const Case exact[] = {
+      {"-3.5964075448683221*x", 0.0, -3.5964075448683221},
+      {"+2*x", 0.0, 2.0},
+      {"x", 0.0, 1.0},
+      {"-x", 0.0, -1.0},
+      {"1.5e-3*x - 2", -2.0, 1.5e-3},
+      {"x/4 + 0.5", 0.5, 0.25},
+      {"2.*x + .5", 0.5, 2.0},
+      {"3E+2*x", 0.0, 300.0},
+      {"(1 + 2)*x", 0.0, 3.0},
+      {"k*x + c", -3.0, 0.25},
+      {"-(2*x - 1)", 1.0, -2.0},
+      {"x^1 * 7", 0.0, 7.0},
+      {"sin(1)*x", 0.0, std::sin(1.0)},
+  };
+  for (const auto& c : exact) {
+    const auto f = affine(c.text);
+    ASSERT_TRUE(f.has_value()) << c.text;
+    EXPECT_EQ(f->first, c.c0) << c.text;
+    EXPECT_EQ(f->second, c.c1) << c.text;
+  }
+  for (const char* text : {"x*x", "x^2", "sin(x)", "t*x", "x + t", "1/x", "abs(x)", "x > 0"})
+    EXPECT_FALSE(affine(text).has_value()) << text;
 }
 
 TEST(Stop, InterruptFlagEndsTheRunAsInterrupted) {
