@@ -85,7 +85,7 @@ TEST_P(ClosedForm, EveryInstantMatchesTheReferenceModel) {
       << join(etopt_test::log_invariant_errors(rec.broadcasts, N));
 
   etopt_test::Reference ref(problem, r.graph, tp, true, param.event_tol);
-  const auto rep = ref.replay(rec.broadcasts);
+  const auto rep = ref.replay(rec.broadcasts, 3.0);
   EXPECT_TRUE(rep.errors.empty()) << join(rep.errors);
   EXPECT_GE(rep.threshold_checked, 2000u);
   EXPECT_GE(rep.tight, rep.threshold_checked * 95 / 100) << "rounding slack rarely below event_tol";
@@ -152,7 +152,7 @@ TEST(ClosedFormBattery, ReferenceAgreesAcrossRulesFormsAndLagrangians) {
       EXPECT_TRUE(etopt_test::log_invariant_errors(rec.broadcasts, N).empty());
       etopt_test::Reference ref(r.problem(), r.graph, tp,
                                 c.lagrangian == etopt::Lagrangian::augmented, 1e-12);
-      const auto rep = ref.replay(rec.broadcasts);
+      const auto rep = ref.replay(rec.broadcasts, 2.0);
       EXPECT_TRUE(rep.errors.empty()) << etopt::to_string(c.rule) << " seed " << seed << "\n"
                                       << join(rep.errors);
       checked += rep.threshold_checked;
@@ -288,7 +288,7 @@ TEST(DriverCascade, OneThresholdBroadcastSyncsTheChainAtTheSameInstant) {
   // The same run replayed by the reference model (including the later repetitions).
   driver.run(3.0, 0.0, rec);
   etopt_test::Reference ref(problem, path, tp, true, tol);
-  const auto rep = ref.replay(rec.broadcasts);
+  const auto rep = ref.replay(rec.broadcasts, 3.0);
   EXPECT_TRUE(rep.errors.empty()) << join(rep.errors);
   EXPECT_GE(rep.max_round, 4);
 }
@@ -410,8 +410,56 @@ TEST(DriverHeterogeneousGamma, SyncFiresAndTheCascadeRuns) {
   EXPECT_GE(max_round, 2);
   EXPECT_GT(partial, 0u) << "not every instant is an all-agent broadcast";
   etopt_test::Reference ref(r.problem(), r.graph, tp, true, 1e-12);
-  const auto rep = ref.replay(rec.broadcasts);
+  const auto rep = ref.replay(rec.broadcasts, 5.0);
   EXPECT_TRUE(rep.errors.empty()) << join(rep.errors);
+}
+
+TEST(DriverHeterogeneousGamma, CascadeRoundsTakeRootsWithinEventTol) {
+  // "Trigger roots closer than event_tol to t* belong to the instant t*" holds in every round:
+  // a rate changed in round k can put an agent's root just after T, and it fires in round
+  // k + 1. With a coarse event_tol such roots are common; the reference model asks for them.
+  const auto r = etopt_test::random_instance(404);
+  const Index N = r.n + r.m;
+  for (const double tol : {1e-5, 1e-4}) {
+    const auto tp = etopt_test::heterogeneous(9, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()));
+    Driver<LinearPlant> d(r.problem(), r.graph, Trigger<double>(tp, N),
+                          etopt_test::plain_agents(r.x0), etopt_test::optimisation_only(tol));
+    Recorder rec;
+    d.run(5.0, 0.0, rec);
+    etopt_test::Reference ref(r.problem(), r.graph, tp, true, tol);
+    const auto rep = ref.replay(rec.broadcasts, 5.0);
+    EXPECT_TRUE(rep.errors.empty()) << "event_tol " << tol << ": " << join(rep.errors);
+    EXPECT_GT(rep.cascade_threshold, 0u) << "event_tol " << tol;
+  }
+}
+
+TEST(DriverHeterogeneousGamma, SyncHearsOnlyNeighboursWhenCIsIncompatible) {
+  // Example 1 without the edge x11 - x21 (require_compatibility: false): row task1 couples two
+  // agents that are not G^a-neighbours, so a broadcast of x11 changes x21's rate (through
+  // task1's residual) without x21 hearing it. Rule (i) counts only G^a-neighbours' broadcasts:
+  // x21 may then fire by the threshold rule, never by sync. The reference model's G^a comes
+  // from the graph and C's sparsity.
+  const auto p = etopt_test::example1_problem(0.04);
+  const etopt::Graph g(4, {{0, 1}, {2, 3}, {1, 3}});
+  const Index N = p.n() + p.m();
+  DriverOptions lax = etopt_test::optimisation_only();
+  lax.require_compatibility = false;
+  std::size_t sync = 0, checked = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const auto tp = etopt_test::heterogeneous(seed, N, etopt::admissible_gamma(p.M_lo(), p.M_hi()));
+    Driver<LinearPlant> d(p, g, Trigger<double>(tp, N),
+                          etopt_test::plain_agents(Eigen::Vector4d(0.9, 0.2, 0.6, 0.1)), lax);
+    Recorder rec;
+    d.run(20.0, 0.0, rec);
+    for (const auto& b : rec.broadcasts)
+      sync += b.cause == BroadcastCause::sync;
+    etopt_test::Reference ref(p, g, tp, true, 1e-12);
+    const auto rep = ref.replay(rec.broadcasts, 20.0);
+    checked += rep.threshold_checked;
+    EXPECT_TRUE(rep.errors.empty()) << "seed " << seed << ": " << join(rep.errors);
+  }
+  EXPECT_GT(sync, 0u) << "the runs exercise the sync rule";
+  EXPECT_GT(checked, 1000u);
 }
 
 // ---- periodic, centralized and continuous rules against their own truths ------------------------
@@ -559,7 +607,7 @@ TEST(DriverIdRestart, RestartedIdsKeepEveryInstantExact) {
   ASSERT_TRUE(etopt_test::log_invariant_errors(rec.broadcasts, N).empty())
       << join(etopt_test::log_invariant_errors(rec.broadcasts, N));
   etopt_test::Reference ref(problem, r.graph, tp, true, 1e-12);
-  const auto rep = ref.replay(rec.broadcasts);
+  const auto rep = ref.replay(rec.broadcasts, 3.0);
   EXPECT_TRUE(rep.errors.empty()) << join(rep.errors);
   EXPECT_GE(rep.instants, 1000u) << "the ids restarted a few hundred times";
   EXPECT_GE(rep.max_round, 2) << "cascades: the round id restarted inside instants too";

@@ -182,7 +182,9 @@ class Reference {
              : 0.0;
   }
 
-  ReplayReport replay(const std::vector<Broadcast>& log) {
+  /// Replays the log of a run to t_end: every instant, and after the last one, that no agent's
+  /// closed-form instant lies before t_end (a run that went silent early would pass otherwise).
+  ReplayReport replay(const std::vector<Broadcast>& log, double t_end) {
     ReplayReport rep;
     const auto instants = group_instants(log);
     const Index N = n_ + m_;
@@ -202,6 +204,15 @@ class Reference {
       check_instant(instants[k], rep);
       ++rep.instants;
     }
+    if (instants.back().t > t_end) rep.error("an instant after t_end");
+    for (Index a = 0; a < N; ++a)
+      if (P_[a] < t_end - tol_ - slack(a)) {
+        std::ostringstream os;
+        os.precision(17);
+        os << "after the last instant (t = " << instants.back().t << "): agent " << a
+           << " should have fired at " << P_[a] << " < t_end = " << t_end;
+        rep.error(os.str());
+      }
     rep.rate_changes = rate_changes_;
     return rep;
   }

@@ -224,6 +224,7 @@ class Driver {
         warnings_.push_back("compatibility: " + msg +
                             "; running anyway (require_compatibility: false): agents use values "
                             "of non-neighbours");
+        incompatible_ = true;
       }
     }
     gamma_bound_ = admissible_gamma(problem_.M_lo(), problem_.M_hi());
@@ -1250,6 +1251,15 @@ class Driver {
     list.push_back(a);
     return true;
   }
+  /// True if a G^a-neighbour of a broadcast in the current instant: rule (i)'s r counts those
+  /// broadcasts only. A candidate can lack one only where C is not compatible with the graph
+  /// (incompatible_): a member of a broadcaster's row that is not its neighbour, whose rate
+  /// changed through the row's residual; with a compatible C every candidate is a neighbour.
+  bool heard(Index a) const {
+    for (const Index b : topo_.neighbours(static_cast<std::size_t>(a)))
+      if (hot_[static_cast<std::size_t>(b)].fired == instant_id_) return true;
+    return false;
+  }
   void touch(Index a) {
     auto& touched = hot_[static_cast<std::size_t>(a)].touched;
     if (touched == instant_id_) return;
@@ -1340,7 +1350,8 @@ class Driver {
             trigger_.fires(h.trigger, error_of(c, T + tol), s)) {
           h.cause = BroadcastCause::threshold;
           next_.push_back(c);
-        } else if (trigger_.sync_fires(h.trigger, T - last_of(c), tol)) {
+        } else if (trigger_.sync_fires(h.trigger, T - last_of(c), tol) &&
+                   (!incompatible_ || heard(c))) {
           h.cause = BroadcastCause::sync;
           next_.push_back(c);
         }
@@ -1661,6 +1672,9 @@ class Driver {
   std::size_t next_scenario_ = 0;
 
   bool started_ = false;
+  /// C is not compatible with the graph (allowed by require_compatibility: false): instant()
+  /// checks that a sync candidate heard a broadcast.
+  bool incompatible_ = false;
   double t_ = 0.0, horizon_ = 0.0, sampled_upto_ = -1.0;
   double march_step_ = 1e-3;
   double global_next_ = std::numeric_limits<double>::infinity();
