@@ -175,9 +175,15 @@ TEST(ConvergenceShapes, MoreRowsThanAgentsFewerAndFarFewerReachTheKktOptimum) {
                                 etopt_test::plain_agents(Eigen::VectorXd::Zero(n)), opt);
       etopt::NullObserver quiet;
       d_run.run(t_end, 0.0, quiet);
-      for (Index i = 0; i < n; ++i)
-        EXPECT_NEAR(d_run.sample(i, t_end).y, truth[i], 1e-6)
+      for (Index i = 0; i < n; ++i) {
+        const auto s = d_run.sample(i, t_end);
+        EXPECT_NEAR(s.y, truth[i], 1e-6)
             << "n = " << n << ", m = " << m << ", physical " << physical << ", agent " << i;
+        // The plant has tracked y (its observer has long settled: y has been still for most of
+        // the run); without the physical layer x is y.
+        EXPECT_NEAR(s.x, truth[i], 1e-6)
+            << "x: n = " << n << ", m = " << m << ", physical " << physical << ", agent " << i;
+      }
     }
   }
 }

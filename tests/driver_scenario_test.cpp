@@ -303,6 +303,54 @@ TEST(DriverScenario, RhsAndCostChangesConvergeToTheChangedOptimum) {
   }
 }
 
+TEST(DriverScenario, AStifferCostWarnsThatGammaIsAboveTheNewBoundAndKeepsIt) {
+  // Example 1 at cost_scale 0.04: f'' = 0.4, 1.2, 1.6, 0.8, so M_lo = 0.4, M_hi = 1.6, bound 1/21
+  // and gamma auto 0.9 / 21. x22's new cost 50 z^2 has f'' = 100 x 0.04 = 4 = M_hi (M_lo stays
+  // x11's 0.4), so the bound falls to sqrt(0.16 / (2 (5 + 12) (4 + 2))) = 0.4 / sqrt(204) =
+  // 0.028006, below every gamma.
+  const auto p = etopt_test::example1_problem(0.04);
+  const double new_bound = 0.4 / std::sqrt(204.0), gamma = 0.9 / 21.0;
+  for (const double a : {50.0, 20.0}) {  // 20 z^2: f'' = 1.6 = M_hi, the bound stays 1/21
+    Driver<LinearPlant> d(p, etopt_test::example1_graph(), auto_trigger(p),
+                          etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+    auto change = ScenarioChange::cost_change(1.0, 3, etopt::Cost::quadratic(a));
+    change.label = "stiffer x22";
+    d.schedule(change);
+    Recorder rec;
+    d.run(3.0, 0.0, rec);
+    std::size_t warned = 0;
+    std::string all;
+    for (const auto& w : rec.warnings) {
+      warned += contains(w, "the new cost of x22 lowers the admissible gamma bound");
+      all += w + "\n";
+    }
+    if (a == 20.0) {
+      EXPECT_EQ(warned, 0u) << all;
+      continue;
+    }
+    ASSERT_EQ(warned, 1u) << all;
+    std::string w;
+    for (const auto& x : rec.warnings)
+      if (contains(x, "lowers the admissible")) w = x;
+    EXPECT_EQ(w.rfind("stiffer x22: the new cost of x22", 0), 0u) << w;
+    std::ostringstream b, g;
+    b.precision(6), g.precision(6);
+    b << new_bound, g << gamma;
+    EXPECT_TRUE(contains(w, b.str().substr(0, 6))) << w << " (bound " << b.str() << ")";
+    EXPECT_TRUE(contains(w, "gamma is kept")) << w;
+    EXPECT_TRUE(contains(w, g.str().substr(0, 6))) << w << " (gamma " << g.str() << ")";
+    // Kept: with one gamma for all, every agent broadcasts at the change (cause scenario) and
+    // then all together gamma later (ALGORITHM.md 4.1: periodic sampling with period gamma).
+    double next = -1.0;
+    for (const auto& x : rec.broadcasts)
+      if (x.t > 1.0) {
+        next = x.t;
+        break;
+      }
+    EXPECT_NEAR(next, 1.0 + gamma, 1e-9);
+  }
+}
+
 TEST(DriverScenario, SimultaneousChangesAreOneInstantAndChecked) {
   // Example 1: rows agent1 and task1 both to 1.2 keeps C x = d consistent (both pairs of rows
   // sum to 2.2); the optimum of 5 x11^2 + ... then follows from the dense KKT solve.

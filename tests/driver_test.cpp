@@ -588,6 +588,72 @@ TEST(DriverContinuous, FollowsTheMatrixExponentialOfThePrimalDualFlow) {
   EXPECT_LT(max_dev, 1e-7);
 }
 
+TEST(DriverContinuous, AScenarioChangeRestartsTheFlowFromTheIntegratedState) {
+  // The flow of the test above with d'_0 scaled by 1.5 at t = 4: every agent and constraint
+  // broadcasts its integrated state once then (cause scenario), and the state goes on as the
+  // matrix exponential of the changed flow from there.
+  const auto r = etopt_test::random_instance(707);
+  const auto problem = r.problem();
+  const Index n = r.n, m = r.m, N = n + m;
+  const Eigen::MatrixXd C(problem.C());
+  auto flow = [&](const Eigen::VectorXd& d) {
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(N + 1, N + 1);
+    for (Index i = 0; i < n; ++i) {
+      M(i, i) = -2 * r.a[i];
+      M(i, N) = -r.b[i];
+    }
+    M.block(0, 0, n, n) -= C.transpose() * C;
+    M.block(0, n, n, m) = -C.transpose();
+    M.block(0, N, n, 1) += C.transpose() * d;
+    M.block(n, 0, m, n) = C;
+    M.block(n, N, m, 1) = -d;
+    return M;
+  };
+  Eigen::VectorXd changed = problem.d();
+  changed[0] *= 1.5;
+  const Eigen::MatrixXd before = flow(problem.d()), after = flow(changed);
+  DriverOptions opt = etopt_test::optimisation_only();
+  opt.integrator.rel_tol = 1e-10;
+  opt.integrator.abs_tol = 1e-12;
+  const auto tp = Trigger<double>::automatic(TriggerRule::continuous, N, 0.05, 0.1);
+  Driver<LinearPlant> d(problem, r.graph, Trigger<double>(tp, N), etopt_test::plain_agents(r.x0),
+                        opt);
+  d.schedule(etopt::ScenarioChange::rhs_scale(4.0, 0, 1.5));
+  Recorder rec;
+  rec.keep_samples = true;
+  d.run(8.0, 0.5, rec);
+  Eigen::VectorXd z0(N + 1);
+  z0 << r.x0, Eigen::VectorXd::Zero(m), 1.0;
+  const Eigen::VectorXd z4 = (before * 4.0).exp() * z0;
+  ASSERT_EQ(static_cast<Index>(rec.broadcasts.size()), 2 * N);
+  double max_dev = 0.0;
+  for (Index k = 0; k < N; ++k) {
+    const auto& b = rec.broadcasts[static_cast<std::size_t>(N + k)];
+    EXPECT_EQ(rec.broadcasts[static_cast<std::size_t>(k)].cause, BroadcastCause::init);
+    EXPECT_EQ(b.cause, BroadcastCause::scenario);
+    EXPECT_EQ(b.t, 4.0);
+    EXPECT_EQ(b.agent, k);
+    max_dev = std::max(max_dev, std::abs(b.value - z4[k]));
+  }
+  ASSERT_EQ(rec.sample_times.size(), 17u);
+  for (std::size_t k = 0; k < rec.sample_times.size(); ++k) {
+    const double t = rec.sample_times[k];
+    const Eigen::VectorXd z = t <= 4.0 ? Eigen::VectorXd((before * t).exp() * z0)
+                                       : Eigen::VectorXd((after * (t - 4.0)).exp() * z4);
+    for (Index i = 0; i < n; ++i)
+      max_dev = std::max(max_dev, std::abs(rec.samples[k][i].y - z[i]));
+    for (Index l = 0; l < m; ++l)
+      max_dev = std::max(max_dev, std::abs(rec.mus[k][l] - z[n + l]));
+  }
+  EXPECT_LT(max_dev, 1e-7);
+  // The change matters at this accuracy: the unchanged flow ends elsewhere.
+  const Eigen::VectorXd unchanged = (before * 8.0).exp() * z0;
+  double moved = 0.0;
+  for (Index i = 0; i < n; ++i)
+    moved = std::max(moved, std::abs(rec.samples.back()[i].y - unchanged[i]));
+  EXPECT_GT(moved, 1e-3);
+}
+
 // ---- the 32-bit instant and round ids restart before they wrap -------------------------------
 
 TEST(DriverIdRestart, RestartedIdsKeepEveryInstantExact) {

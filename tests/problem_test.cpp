@@ -347,9 +347,9 @@ TEST(ProblemCompatibility, FirstMissingEdgeNamesTheRowAndPair) {
   EXPECT_FALSE(p.without_agents({0, 0, 1, 0}).first_missing_edge(g).has_value());
 }
 
-TEST(ProblemRho, PowerIterationOnALargePathIncidence) {
+TEST(ProblemRho, LanczosOnALargePathIncidence) {
   // m = 2000 rows x_k + x_{k+1} = 1 (n = 2001): C C^T = 2 I + A(path of m), so
-  // rho = 2 + 2 cos(pi / (m + 1)). Above 1500 rows the power-iteration path is taken.
+  // rho = 2 + 2 cos(pi / (m + 1)). Above kDenseRhoRows (300) rows the estimate is Lanczos's.
   const Index m = 2000, n = m + 1;
   SparseMatrix C(m, n);
   std::vector<Eigen::Triplet<double>> t;
@@ -359,9 +359,12 @@ TEST(ProblemRho, PowerIterationOnALargePathIncidence) {
   std::vector<Cost> costs(static_cast<std::size_t>(n), Cost::quadratic(1.0));
   const Problem p(costs, C, Eigen::VectorXd::Ones(m));
   const double rho = 2.0 + 2.0 * std::cos(M_PI / static_cast<double>(m + 1));
-  // The normalised C must satisfy rho(C'^T C') <= 1 to the estimate's accuracy.
   EXPECT_NEAR(p.rho_CtC(), rho, 1e-6 * rho);
-  EXPECT_LE(p.rho_CtC(), rho * (1 + 1e-15));
+  // The normalised C' = C / normalisation() must satisfy rho(C'^T C') <= 1 (the proof needs it):
+  // normalisation()^2 >= the true rho, though the estimate may lie below it.
+  EXPECT_GE(p.normalisation() * p.normalisation(), rho);
+  // ... and not by much (the margin is 1e-6 relative).
+  EXPECT_LE(p.normalisation() * p.normalisation(), rho * (1 + 2e-6));
 }
 
 // ---- the admissible parameter bounds -----------------------------------------------------

@@ -83,8 +83,13 @@ TEST(Example1, ConvergesToTheKktOptimum) {
   }
   EXPECT_LT(s["max_abs_y_error"].get<double>(), 1e-3);
   EXPECT_LT(s["max_abs_x_error"].get<double>(), 1e-3);
-  // gamma auto = 0.9 x bound for every agent and constraint, r_min = 0.5 x gamma.
+  // The admissible bound by hand: f'' = 2a x cost_scale 0.04 = 0.4, 1.2, 1.6, 0.8, so M_lo = 0.4,
+  // M_hi = 1.6 and gamma^2 < min{1/12, 0.16 / (2 (5 + 4.8) (3.6))} = 0.16 / 70.56 = 1/441.
   const double bound = s["gamma_bound"].get<double>();
+  EXPECT_NEAR(bound, 1.0 / 21.0, 1e-15);
+  // gamma auto = 0.9 x bound for every agent and constraint, r_min = 0.5 x gamma.
+  ASSERT_EQ(s["gamma"].size(), 8u);
+  ASSERT_EQ(s["r_min"].size(), 8u);
   for (const auto& [id, g] : s["gamma"].items()) {
     EXPECT_NEAR(g.get<double>(), 0.9 * bound, 1e-15) << id;
     EXPECT_NEAR(s["r_min"][id].get<double>(), 0.45 * bound, 1e-15) << id;
@@ -97,6 +102,7 @@ TEST(Example1, ConvergesToTheKktOptimum) {
     sum += c.get<std::size_t>();
   EXPECT_EQ(sum, s["broadcasts_total"].get<std::size_t>());
   EXPECT_EQ(s["broadcasts"].size(), 8u);
+  ASSERT_EQ(s["min_interval"].size(), 8u);
   for (const auto& [id, mi] : s["min_interval"].items())
     EXPECT_GT(mi.get<double>(), 0.0) << id;
   bool rank_warning = false;
@@ -620,7 +626,11 @@ TEST_P(BadInput, ExitStatusAndMessage) {
   args.insert(args.end(), extra.begin(), extra.end());
   const Result r = run(args, dir);
   EXPECT_EQ(r.code, want_exit) << r.err;
-  const std::string text = r.err + r.out;
+  // The words are looked for in the messages without the fixture's own path (its file name
+  // would otherwise match words such as "eps" or "k1" whatever the message says).
+  std::string text = r.err + r.out;
+  for (std::size_t at; (at = text.find(c.file.string())) != std::string::npos;)
+    text.erase(at, c.file.string().size());
   if (!loc.empty()) {
     const std::string where = c.file.string() + ":" + loc + ":";
     EXPECT_NE(r.err.find(where), std::string::npos) << "expected the location " << where << " in\n"

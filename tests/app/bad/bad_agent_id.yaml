@@ -8,6 +8,6 @@ problem:
 simulation: {t_end: 1}
 # ---- expected (the test reads these lines; keep them last so positions stay)
 # expect-loc: 4:12
-# expect: id
+# expect: network.agents[0].id = 
 # expect: "gen 1"
 # expect: letters, digits

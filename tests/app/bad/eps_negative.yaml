@@ -12,6 +12,6 @@ simulation: {t_end: 1}
 # ---- expected (the test reads these lines; keep them last so positions stay)
 # expect-loc: 5:55
 # expect: agent b
-# expect: eps
+# expect: eps = -0.01
 # expect: -0.01
 # expect: > 0

@@ -14,6 +14,5 @@ simulation: {t_end: 1}
 # ---- expected (the test reads these lines; keep them last so positions stay)
 # expect-loc: 4:21
 # expect: agent a
-# expect: eps
-# expect: = 0
+# expect: eps = 0 must be
 # expect: > 0

@@ -14,5 +14,6 @@ simulation:
   t_end: 1
   trigger: {gamma: 0.5, r_min: 0.1}
 # ---- expected (the test reads these lines; keep them last so positions stay)
+# (costs a z^2: f'' = 2, 4, so M_lo = 2, M_hi = 4 and gamma^2 < min{1/12, 4 / (2 (5 + 12) 6)} = 1/51)
 # expect: above the admissible bound 0.14002800840280097
 # expect: a = 0.5

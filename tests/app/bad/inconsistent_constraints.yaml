@@ -12,6 +12,6 @@ problem:
 simulation: {t_end: 1}
 # ---- expected (the test reads these lines; keep them last so positions stay)
 # expect-loc: 11:14
-# expect: inconsistent
+# expect: constraints are inconsistent
 # expect: constraint r2
 # expect: rhs 3

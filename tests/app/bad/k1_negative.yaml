@@ -14,7 +14,7 @@ simulation: {t_end: 1}
 # ---- expected (the test reads these lines; keep them last so positions stay)
 # expect-loc: 6:33
 # expect: agent a
-# expect: k1
+# expect: k1 = -2
 # expect: -2
 # expect: > 0
 # expect: Hurwitz

@@ -11,6 +11,5 @@ simulation: {t_end: 1}
 # ---- expected (the test reads these lines; keep them last so positions stay)
 # expect-loc: 4:20
 # expect: agent a
-# expect: k1
-# expect: = 0
+# expect: k1 = 0 must be > 0
 # expect: Hurwitz

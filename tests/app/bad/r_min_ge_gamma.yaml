@@ -15,7 +15,5 @@ simulation:
     r_min: {a: 0.02}
 # ---- expected (the test reads these lines; keep them last so positions stay)
 # expect-loc: 15:16
-# expect: r_min
-# expect: a
-# expect: 0.02
+# expect: simulation.trigger.r_min of a = 0.02
 # expect: gamma = 0.01

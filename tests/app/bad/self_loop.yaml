@@ -13,4 +13,4 @@ simulation: {t_end: 1}
 # expect-loc: 6:19
 # expect: network.edges[1]
 # expect: self-loop
-# expect: b
+# expect: from b to itself
