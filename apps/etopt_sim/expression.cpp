@@ -267,15 +267,18 @@ class AffineAnalysis {
       return k < text.size() && std::isdigit(static_cast<unsigned char>(text[k]));
     };
     if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
-    for (; digit(i); ++i) ++digits;
+    for (; digit(i); ++i)
+      ++digits;
     if (i < text.size() && text[i] == '.')
-      for (++i; digit(i); ++i) ++digits;
+      for (++i; digit(i); ++i)
+        ++digits;
     if (digits == 0) return false;
     if (i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
       ++i;
       if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
       if (!digit(i)) return false;
-      while (digit(i)) ++i;
+      while (digit(i))
+        ++i;
     }
     if (i != text.size()) return false;
     char* end = nullptr;
