@@ -501,6 +501,14 @@ void Reader::read_network(const Node& net) {
   }
 }
 
+/// The run evaluates a plant's affine terms as c0 + c1 x (Expression::affine_in_x, worked out
+/// here once): their muparser objects, most of an agent's memory, go now (a 1e5-agent network
+/// of linear plants held 3e5 of them, ~1.8 GB).
+void drop_affine(const PlantSpec& pl) {
+  for (const Expression* e : {&pl.p, &pl.dp, &pl.w})
+    if (e->affine_in_x()) e->drop_compiled();
+}
+
 void Reader::read_agent(const Node& merged, std::size_t k, std::mt19937_64& rng) {
   const std::string where0 = "network.agents[" + std::to_string(k) + "]";
   Map am(&merged, merged.loc, where0, where0 + ".", {"id", "x0", "params", "plant", "observer"});
@@ -588,6 +596,7 @@ void Reader::read_agent(const Node& merged, std::size_t k, std::mt19937_64& rng)
     pl.p(a.x0, 0.0);
     pl.dp(a.x0, 0.0);
     pl.w(a.x0, 0.0);
+    drop_affine(pl);
   } else if (s_.sim.physical) {
     throw InputError(am.loc(), who +
                                    ": missing key 'plant'; expected plant: {p: ..., b: ...} (or "
@@ -596,6 +605,7 @@ void Reader::read_agent(const Node& merged, std::size_t k, std::mt19937_64& rng)
     pl.p = Expression::compile("0", Expression::x | Expression::t, {}, am.loc(), pm.name("p"));
     pl.dp = pl.p;
     pl.w = Expression::compile("0", Expression::t, {}, am.loc(), pm.name("w"));
+    drop_affine(pl);
   }
   // observer
   const Node* obs = am.get("observer");

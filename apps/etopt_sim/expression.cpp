@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <set>
 
 namespace etopt_sim {
@@ -25,7 +26,8 @@ std::string fmt(double v) {
 }  // namespace
 
 struct Expression::Impl {
-  mu::Parser parser;
+  /// The compiled text; null after drop_compiled() until the next evaluation compiles it again.
+  std::unique_ptr<mu::Parser> parser;
   double x = 0.0, t = 0.0, z = 0.0;
   std::string text;
   std::string what;
@@ -33,14 +35,27 @@ struct Expression::Impl {
   unsigned used = 0;
   unsigned variables = 0;
   Params params;
+  bool affine_known = false;  ///< affine_in_x() has run: its result is `affine`
+  std::optional<std::pair<double, double>> affine;
 
+  /// A parser for text with the variables and params bound (muparser's exceptions go out).
+  void make_parser() {
+    parser = std::make_unique<mu::Parser>();
+    if (variables & Expression::x) parser->DefineVar("x", &x);
+    if (variables & Expression::t) parser->DefineVar("t", &t);
+    if (variables & Expression::z) parser->DefineVar("z", &z);
+    for (const auto& p : params)
+      parser->DefineConst(p.first, p.second);
+    parser->SetExpr(text);
+  }
   /// The value at (x, t, z); a muparser failure is an input error naming the expression.
   double evaluate(double x_value, double t_value, double z_value) {
     x = x_value;
     t = t_value;
     z = z_value;
     try {
-      return parser.Eval();
+      if (!parser) make_parser();
+      return parser->Eval();
     } catch (const mu::Parser::exception_type& err) {
       throw InputError(loc, what + " = \"" + text + "\": cannot evaluate: " + err.GetMsg());
     }
@@ -96,20 +111,18 @@ Expression Expression::compile(const std::string& text, unsigned variables, cons
     throw InputError(loc, head + "the expression is empty; expected an expression in " +
                               variable_list(variables, params));
   std::vector<std::string> known;
+  if (variables & x) known.push_back("x");
+  if (variables & t) known.push_back("t");
+  if (variables & z) known.push_back("z");
+  for (const auto& p : params)
+    known.push_back(p.first);
   try {
-    if (variables & x) im.parser.DefineVar("x", &im.x), known.push_back("x");
-    if (variables & t) im.parser.DefineVar("t", &im.t), known.push_back("t");
-    if (variables & z) im.parser.DefineVar("z", &im.z), known.push_back("z");
-    for (const auto& p : params) {
-      im.parser.DefineConst(p.first, p.second);
-      known.push_back(p.first);
-    }
-    im.parser.SetExpr(text);
-    const auto& vars = im.parser.GetUsedVar();
+    im.make_parser();
+    const auto& vars = im.parser->GetUsedVar();
     if (vars.count("x")) im.used |= x;
     if (vars.count("t")) im.used |= t;
     if (vars.count("z")) im.used |= z;
-    im.parser.Eval();  // GetUsedVar ignores undefined names: parse for real
+    im.parser->Eval();  // GetUsedVar ignores undefined names: parse for real
     // muparser also knows assignment (x = 3 changes the variable) and comma-separated lists
     // of results (the last one wins): neither is an expression of the documented syntax.
     for (std::size_t i = 0; i < text.size(); ++i)
@@ -118,8 +131,8 @@ Expression Expression::compile(const std::string& text, unsigned variables, cons
         throw InputError(loc, head + "syntax error: assignment '=' at position " +
                                   std::to_string(i) +
                                   " is not allowed; expected one expression (== compares)");
-    if (im.parser.GetNumResults() != 1)
-      throw InputError(loc, head + "syntax error: " + std::to_string(im.parser.GetNumResults()) +
+    if (im.parser->GetNumResults() != 1)
+      throw InputError(loc, head + "syntax error: " + std::to_string(im.parser->GetNumResults()) +
                                 " comma-separated results; expected one expression");
   } catch (const mu::Parser::exception_type& err) {
     const std::string& token = err.GetToken();
@@ -392,6 +405,15 @@ class AffineAnalysis {
 }  // namespace
 
 std::optional<std::pair<double, double>> Expression::affine_in_x() const {
+  Impl& im = *impl_;
+  if (!im.affine_known) {
+    im.affine = affine_form();
+    im.affine_known = true;
+  }
+  return im.affine;
+}
+
+std::optional<std::pair<double, double>> Expression::affine_form() const {
   const Impl& im = *impl_;
   if (im.used & (t | z)) return std::nullopt;
   auto form = AffineAnalysis(im.text, im.params).run();
@@ -403,6 +425,10 @@ std::optional<std::pair<double, double>> Expression::affine_in_x() const {
     if (!(std::abs(v - f) <= 1e-12 * (1.0 + std::abs(v)))) return std::nullopt;
   }
   return form;
+}
+
+void Expression::drop_compiled() const {
+  impl_->parser.reset();
 }
 
 const std::string& Expression::text() const {

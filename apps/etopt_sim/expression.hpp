@@ -44,13 +44,19 @@ class Expression {
   const std::string& text() const;
   /// (c0, c1) such that the value is c0 + c1 x for every x, if the text is affine in x
   /// (sums, products with constants, division by constants) and uses neither t nor z.
-  /// nullopt when that cannot be shown; used to recognise exactly linear plants.
+  /// nullopt when that cannot be shown; used to recognise exactly linear plants. Worked out
+  /// once per expression (copies share it).
   std::optional<std::pair<double, double>> affine_in_x() const;
+  /// Frees the compiled form (a muparser object, ~6 KB); the next evaluation compiles the text
+  /// again. For expressions the run does not evaluate (affine ones, used as c0 + c1 x): a
+  /// 1e5-agent network has 3e5 of them (p, dp, w). Not while another thread may evaluate it.
+  void drop_compiled() const;
   /// True iff the text uses the variable.
   bool uses(Variables v) const;
   const Loc& loc() const;
 
  private:
+  std::optional<std::pair<double, double>> affine_form() const;
   struct Impl;
   std::shared_ptr<Impl> impl_;
 };

@@ -241,7 +241,7 @@ nlohmann::ordered_json tree_to_json(const Node& n) {
     case Node::Kind::map: {
       nlohmann::ordered_json o = nlohmann::ordered_json::object();
       for (const auto& e : n.map)
-        o[e.key] = tree_to_json(e.value);
+        add_new_key(o, e.key, tree_to_json(e.value));
       return o;
     }
     case Node::Kind::scalar:

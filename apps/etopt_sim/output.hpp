@@ -97,4 +97,13 @@ void publish_json(const std::string& path);
 /// The config tree as JSON: numbers, booleans and null where the YAML says so, else strings.
 nlohmann::ordered_json tree_to_json(const Node& n);
 
+/// obj[key] = value for a key that obj does not hold yet (agent ids, constraint names, a
+/// mapping's keys: all unique), without operator[]'s search: an ordered_json object is a vector,
+/// so filling one with the n agents of a network by operator[] cost O(n^2) string comparisons
+/// (1e5 agents: minutes).
+inline void add_new_key(nlohmann::ordered_json& obj, const std::string& key,
+                        nlohmann::ordered_json value) {
+  obj.get_ref<nlohmann::ordered_json::object_t&>().emplace_back(key, std::move(value));
+}
+
 }  // namespace etopt_sim

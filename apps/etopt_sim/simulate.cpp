@@ -473,9 +473,9 @@ Json per_agent_values(const Spec& spec, const std::vector<double>& v, bool prese
   Json j = Json::object();
   for (int a = 0; a < spec.n() + spec.m(); ++a) {
     if (present)
-      j[spec.name_of(a)] = v[static_cast<std::size_t>(a)];
+      add_new_key(j, spec.name_of(a), v[static_cast<std::size_t>(a)]);
     else
-      j[spec.name_of(a)] = nullptr;
+      add_new_key(j, spec.name_of(a), nullptr);
   }
   return j;
 }
@@ -699,8 +699,8 @@ Json params_json(const Spec& spec) {
   for (const auto& a : spec.agents) {
     Json p = Json::object();
     for (const auto& [name, value] : a.params)
-      p[name] = value;
-    j[a.id] = p;
+      add_new_key(p, name, value);
+    add_new_key(j, a.id, std::move(p));
   }
   return j;
 }
@@ -919,22 +919,22 @@ void run(const Spec& spec, const RunOptions& options) {
       const auto s = drv.sample(i, spec.sim.t_end);
       const bool active = drv.agent_active(i);
       if (active) {
-        optimum[id] = opt.x[i];
+        add_new_key(optimum, id, opt.x[i]);
         ey = std::max(ey, std::abs(s.y - opt.x[i]));
         ex = std::max(ex, std::abs(s.x - opt.x[i]));
       } else {
-        optimum[id] = nullptr;
+        add_new_key(optimum, id, nullptr);
       }
-      final_state[id] = Json{{"x", s.x}, {"y", s.y}, {"u", s.u}, {"active", active}};
+      add_new_key(final_state, id, Json{{"x", s.x}, {"y", s.y}, {"u", s.u}, {"active", active}});
     }
     j["optimum"] = optimum;
     Json mu = Json::object();
     for (int l = 0; l < spec.m(); ++l) {
       const auto& name = spec.constraints[static_cast<std::size_t>(l)].name;
       if (drv.constraint_active(l))
-        mu[name] = opt.mu[l];
+        add_new_key(mu, name, opt.mu[l]);
       else
-        mu[name] = nullptr;
+        add_new_key(mu, name, nullptr);
     }
     j["mu_optimum"] = mu;
     j["final"] = final_state;
@@ -942,12 +942,12 @@ void run(const Spec& spec, const RunOptions& options) {
     j["max_abs_x_error"] = ex;
     Json counts = Json::object(), intervals = Json::object();
     for (int a = 0; a < spec.n() + spec.m(); ++a) {
-      counts[spec.name_of(a)] = drv.broadcasts(a);
+      add_new_key(counts, spec.name_of(a), drv.broadcasts(a));
       const double mi = drv.min_interval(a);
       if (std::isfinite(mi))
-        intervals[spec.name_of(a)] = mi;
+        add_new_key(intervals, spec.name_of(a), mi);
       else
-        intervals[spec.name_of(a)] = nullptr;
+        add_new_key(intervals, spec.name_of(a), nullptr);
     }
     j["broadcasts"] = counts;
     j["broadcasts_total"] = drv.broadcasts_total();

@@ -257,6 +257,19 @@ TEST(Affine, CoefficientsOfLinearTextsAndNoneForOthers) {
   }
   for (const char* text : {"x*x", "x^2", "sin(x)", "t*x", "x + t", "1/x", "abs(x)", "x > 0"})
     EXPECT_FALSE(affine(text).has_value()) << text;
+  // Without its compiled form (dropped for affine plant terms) an expression still evaluates
+  // (compiled again) and keeps its affine form; copies share both.
+  const auto e = Expression::compile("k*x^2 + c", Expression::x, params, where, "test");
+  const Expression copy = e;
+  e.drop_compiled();
+  EXPECT_EQ(copy(2.0, 0.0), 0.25 * 4.0 - 3.0);
+  EXPECT_FALSE(copy.affine_in_x().has_value());
+  const auto f = Expression::compile("2*x + 1", Expression::x, params, where, "test");
+  ASSERT_TRUE(f.affine_in_x().has_value());
+  f.drop_compiled();
+  EXPECT_EQ(f.affine_in_x()->second, 2.0);
+  EXPECT_EQ(f(3.0, 0.0), 7.0);
+  EXPECT_THROW(f.run_value(std::nan(""), 0.0, 0.0, "a"), etopt_sim::ExpressionFailure);
 }
 
 TEST(Stop, InterruptFlagEndsTheRunAsInterrupted) {
