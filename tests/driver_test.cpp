@@ -543,11 +543,11 @@ TEST(DriverCentralized, InstantsFollowTheClosedFormOfTheorem31) {
   EXPECT_LE(max_dev, tol + 1e-14);
 }
 
-TEST(DriverContinuous, FollowsTheMatrixExponentialOfThePrimalDualFlow) {
-  // Quadratic costs: d/dt [y; mu] = J [y; mu] + c with J = [[-H - C'^T C', -C'^T], [C', 0]],
-  // c = [-q + C'^T d'; -d'] (s f'(y) = H y + q). Only init broadcasts are logged.
-  const auto r = etopt_test::random_instance(707);
-  const auto problem = r.problem();
+/// The augmented primal-dual flow of quadratic costs as one matrix on [y; mu; 1]: d/dt [y; mu]
+/// = J [y; mu] + c with J = [[-H - C'^T C', -C'^T], [C', 0]], c = [-q + C'^T d'; -d']
+/// (s f'(y) = H y + q), for the normalised C' of problem and the normalised right-hand side d.
+Eigen::MatrixXd primal_dual_flow(const etopt_test::RandomInstance& r, const etopt::Problem& problem,
+                                 const Eigen::VectorXd& d) {
   const Index n = r.n, m = r.m, N = n + m;
   const Eigen::MatrixXd C(problem.C());
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(N + 1, N + 1);
@@ -557,15 +557,32 @@ TEST(DriverContinuous, FollowsTheMatrixExponentialOfThePrimalDualFlow) {
   }
   M.block(0, 0, n, n) -= C.transpose() * C;
   M.block(0, n, n, m) = -C.transpose();
-  M.block(0, N, n, 1) += C.transpose() * problem.d();
+  M.block(0, N, n, 1) += C.transpose() * d;
   M.block(n, 0, m, n) = C;
-  M.block(n, N, m, 1) = -problem.d();
+  M.block(n, N, m, 1) = -d;
+  return M;
+}
+
+/// The continuous baseline on r, integrated at 1e-10 / 1e-12.
+Driver<LinearPlant> continuous_driver(const etopt_test::RandomInstance& r,
+                                      const etopt::Problem& problem) {
   DriverOptions opt = etopt_test::optimisation_only();
   opt.integrator.rel_tol = 1e-10;
   opt.integrator.abs_tol = 1e-12;
+  const Index N = r.n + r.m;
   const auto tp = Trigger<double>::automatic(TriggerRule::continuous, N, 0.05, 0.1);
-  Driver<LinearPlant> d(problem, r.graph, Trigger<double>(tp, N), etopt_test::plain_agents(r.x0),
-                        opt);
+  return Driver<LinearPlant>(problem, r.graph, Trigger<double>(tp, N),
+                             etopt_test::plain_agents(r.x0), opt);
+}
+
+TEST(DriverContinuous, FollowsTheMatrixExponentialOfThePrimalDualFlow) {
+  // The flow's matrix exponential (primal_dual_flow) is the truth. Only init broadcasts are
+  // logged.
+  const auto r = etopt_test::random_instance(707);
+  const auto problem = r.problem();
+  const Index n = r.n, m = r.m, N = n + m;
+  const Eigen::MatrixXd M = primal_dual_flow(r, problem, problem.d());
+  auto d = continuous_driver(r, problem);
   Recorder rec;
   rec.keep_samples = true;
   d.run(8.0, 0.5, rec);
@@ -595,29 +612,11 @@ TEST(DriverContinuous, AScenarioChangeRestartsTheFlowFromTheIntegratedState) {
   const auto r = etopt_test::random_instance(707);
   const auto problem = r.problem();
   const Index n = r.n, m = r.m, N = n + m;
-  const Eigen::MatrixXd C(problem.C());
-  auto flow = [&](const Eigen::VectorXd& d) {
-    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(N + 1, N + 1);
-    for (Index i = 0; i < n; ++i) {
-      M(i, i) = -2 * r.a[i];
-      M(i, N) = -r.b[i];
-    }
-    M.block(0, 0, n, n) -= C.transpose() * C;
-    M.block(0, n, n, m) = -C.transpose();
-    M.block(0, N, n, 1) += C.transpose() * d;
-    M.block(n, 0, m, n) = C;
-    M.block(n, N, m, 1) = -d;
-    return M;
-  };
   Eigen::VectorXd changed = problem.d();
   changed[0] *= 1.5;
-  const Eigen::MatrixXd before = flow(problem.d()), after = flow(changed);
-  DriverOptions opt = etopt_test::optimisation_only();
-  opt.integrator.rel_tol = 1e-10;
-  opt.integrator.abs_tol = 1e-12;
-  const auto tp = Trigger<double>::automatic(TriggerRule::continuous, N, 0.05, 0.1);
-  Driver<LinearPlant> d(problem, r.graph, Trigger<double>(tp, N), etopt_test::plain_agents(r.x0),
-                        opt);
+  const Eigen::MatrixXd before = primal_dual_flow(r, problem, problem.d()),
+                        after = primal_dual_flow(r, problem, changed);
+  auto d = continuous_driver(r, problem);
   d.schedule(etopt::ScenarioChange::rhs_scale(4.0, 0, 1.5));
   Recorder rec;
   rec.keep_samples = true;
