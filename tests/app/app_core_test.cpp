@@ -162,8 +162,8 @@ TEST(LongMapping, DuplicateKeyIsFoundWhereverItIs) {
 
 TEST(LongMapping, PerAgentGammaByNameOverManyAgents) {
   // 40 agents on a path, 39 rows; gamma given for every agent and row by name, one wrong name.
-  const int n = 40;
-  auto documents = [n](bool wrong_name) {
+  constexpr int n = 40;
+  auto documents = [](bool wrong_name) {
     std::string costs, rows, agents, edges, gamma;
     for (int i = 0; i < n; ++i) {
       const std::string id = "a" + std::to_string(i);
