@@ -10,7 +10,6 @@
 #include <random>
 #include <set>
 #include <sstream>
-#include <unordered_map>
 
 #include "etopt/cost.hpp"
 #include "etopt/error.hpp"
@@ -263,8 +262,7 @@ class Reader {
   }
   int constraint_index(const Node& v, const std::string& name) const {
     const std::string id = text(v, name, "a constraint name");
-    for (int l = 0; l < s_.m(); ++l)
-      if (s_.constraints[static_cast<std::size_t>(l)].name == id) return l;
+    if (auto it = constraint_ids_.find(id); it != constraint_ids_.end()) return it->second;
     std::vector<std::string> names;
     for (const auto& c : s_.constraints)
       names.push_back(c.name);
@@ -287,6 +285,7 @@ class Reader {
 
   Spec& s_;
   std::map<std::string, int> agent_ids_;
+  std::map<std::string, int> constraint_ids_;  ///< problem.constraints' names, by index
   std::vector<Loc> cost_locs_;
 };
 
@@ -382,14 +381,15 @@ void Reader::read_per_agent(const Node* node, const std::string& key, PerAgent& 
     return;
   }
   if (!node->is_map()) bad(*node, name, expected);
-  // By name (a mapping may hold every agent and constraint: a scan per key was quadratic).
-  std::unordered_map<std::string, std::size_t> index;
-  index.reserve(out.value.size());
-  for (int a = s_.n() + s_.m() - 1; a >= 0; --a)  // the first of equal names wins, as a scan's
-    index[s_.name_of(a)] = static_cast<std::size_t>(a);
+  // By name (a mapping may hold every agent and constraint: a scan per key was quadratic);
+  // agent ids and constraint names are distinct (read_problem).
   for (const auto& e : node->map) {
-    auto it = index.find(e.key);
-    if (it == index.end()) {
+    std::size_t a = 0;
+    if (auto it = agent_ids_.find(e.key); it != agent_ids_.end()) {
+      a = static_cast<std::size_t>(it->second);
+    } else if (auto jt = constraint_ids_.find(e.key); jt != constraint_ids_.end()) {
+      a = static_cast<std::size_t>(s_.n() + jt->second);
+    } else {
       std::vector<std::string> names;
       for (int a = 0; a < s_.n() + s_.m(); ++a)
         names.push_back(s_.name_of(a));
@@ -397,7 +397,6 @@ void Reader::read_per_agent(const Node* node, const std::string& key, PerAgent& 
                                       "' is neither an agent id nor a constraint name" +
                                       did_you_mean(e.key, names));
     }
-    const std::size_t a = it->second;
     out.value[a] = one(e.value, name + "." + e.key);
     out.loc[a] = e.value.loc;
   }
@@ -721,7 +720,6 @@ void Reader::read_problem(const Node& prob) {
   if (!cons->is_seq())
     bad(*cons, "problem.constraints", "a list of constraints (- name: ..., terms: ..., rhs: ...)");
   check_count(*cons, "problem.constraints", "constraints");
-  std::map<std::string, Loc> names;
   for (std::size_t k = 0; k < cons->seq.size(); ++k) {
     const Node& c = cons->seq[k];
     const std::string where0 = "problem.constraints[" + std::to_string(k) + "]";
@@ -732,16 +730,17 @@ void Reader::read_problem(const Node& prob) {
     spec.name = text(nn, cm.name("name"), "a unique name");
     spec.loc = nn.loc;
     if (!valid_id(spec.name)) bad(nn, cm.name("name"), "a name of letters, digits, _ . - only");
-    if (auto it = names.find(spec.name); it != names.end())
+    if (auto it = constraint_ids_.find(spec.name); it != constraint_ids_.end())
       throw InputError(nn.loc, cm.name("name") + " = " + spec.name +
-                                   ": duplicate constraint name (first at " + it->second.text() +
+                                   ": duplicate constraint name (first at " +
+                                   s_.constraints[static_cast<std::size_t>(it->second)].loc.text() +
                                    "); expected unique names");
     if (agent_ids_.count(spec.name))
       throw InputError(nn.loc,
                        cm.name("name") + " = " + spec.name +
                            ": is also an agent id; expected a name different from every agent id "
                            "(events.csv and trigger maps use both)");
-    names[spec.name] = nn.loc;
+    constraint_ids_[spec.name] = static_cast<int>(s_.constraints.size());
     const std::string who = "constraint " + spec.name;
     const Node& terms = cm.need("terms", "a mapping {agent id: coefficient}");
     if (!terms.is_map() || terms.map.empty())

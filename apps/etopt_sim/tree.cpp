@@ -92,9 +92,6 @@ std::size_t node_budget(std::size_t bytes) {
 /// (&a [*a]) makes yaml-cpp's node graph cyclic, which would recurse until the stack overflows.
 constexpr int max_depth = 1000;
 
-/// Mappings up to this length look for a duplicate key by scanning (configs' own sections).
-constexpr std::size_t kShortMap = 16;
-
 Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file,
              const std::string& dir, std::size_t& budget, int depth = 0) {
   Node n;
@@ -129,9 +126,9 @@ Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file
       break;
     case YAML::NodeType::Map: {
       n.kind = Node::Kind::map;
-      // The keys seen so far by position, once the mapping is long (per-agent mappings such as
-      // problem.costs or simulation.trigger.gamma hold every agent: a scan of the earlier keys
-      // per key made reading 1e5 agents quadratic).
+      // The keys seen so far, by position (per-agent mappings such as problem.costs or
+      // simulation.trigger.gamma hold every agent: a scan of the earlier keys per key made
+      // reading 1e5 agents quadratic).
       std::unordered_map<std::string, std::size_t> seen;
       for (auto it = y.begin(); it != y.end(); ++it) {
         Entry e;
@@ -140,19 +137,10 @@ Node convert(const YAML::Node& y, const std::shared_ptr<const std::string>& file
           throw InputError(e.key_loc, "a mapping key must be a plain name, got a " +
                                           std::string(it->first.IsMap() ? "mapping" : "list"));
         e.key = it->first.Scalar();
-        const Entry* first = nullptr;
-        if (n.map.size() < kShortMap) {
-          first = n.find_entry(e.key);
-        } else {
-          if (seen.empty())
-            for (std::size_t k = 0; k < n.map.size(); ++k)
-              seen.emplace(n.map[k].key, k);
-          const auto [at, inserted] = seen.emplace(e.key, n.map.size());
-          if (!inserted) first = &n.map[at->second];
-        }
-        if (first)
+        if (const auto [at, inserted] = seen.emplace(e.key, n.map.size()); !inserted)
           throw InputError(e.key_loc, "duplicate key '" + e.key + "' (first given at " +
-                                          first->key_loc.text() + "); expected each key once");
+                                          n.map[at->second].key_loc.text() +
+                                          "); expected each key once");
         e.value = convert(it->second, file, dir, budget, depth + 1);
         // yaml-cpp marks an empty value where the next token starts; its key is more helpful.
         if (e.value.is_null()) e.value.loc = e.key_loc;
