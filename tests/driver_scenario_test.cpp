@@ -198,6 +198,41 @@ TEST(DriverSampling, SamplesOnTheGridIncludingTEndAndShowTheLastBroadcast) {
       EXPECT_EQ(rec.samples[k][i].x, rec.samples[k][i].y) << "optimisation layer only";
     }
   }
+  // y and mu in a sample against their flow integrated from the broadcast log alone: between
+  // two instants every y~ and mu~ is constant, so dy_i/dt = g_i(y~, mu~) and dmu_l/dt =
+  // C'_l y~ - d'_l are too ([decentral.dynamic], with the normalised C', d'); an agent's
+  // broadcast value restarts its own integral.
+  const auto prob = r.problem();
+  const Eigen::MatrixXd Cn(prob.C());
+  const Eigen::VectorXd& dn = prob.d();
+  for (std::size_t k = 0; k < rec.sample_times.size(); ++k) {
+    const double t = rec.sample_times[k];
+    Eigen::VectorXd tilde = Eigen::VectorXd::Zero(N), state = Eigen::VectorXd::Zero(N);
+    double t_prev = 0.0;
+    auto flow = [&](double until) {
+      const Eigen::VectorXd y = tilde.head(r.n), mu = tilde.tail(r.m);
+      const Eigen::VectorXd residual = Cn * y - dn;
+      const Eigen::VectorXd rows = Cn.transpose() * (residual + mu);
+      for (Index i = 0; i < r.n; ++i)
+        state[i] += (until - t_prev) * (-prob.grad(i, y[i]) - rows[i]);
+      state.tail(r.m) += (until - t_prev) * residual;
+      t_prev = until;
+    };
+    for (const auto& b : rec.broadcasts) {
+      if (b.t > t) break;
+      flow(b.t);
+      tilde[b.agent] = b.value;
+      state[b.agent] = b.value;
+    }
+    flow(t);
+    for (Index i = 0; i < r.n; ++i)
+      EXPECT_NEAR(rec.samples[k][i].y, state[i], 1e-12 * (1.0 + std::abs(state[i])))
+          << "t = " << t << " agent " << i;
+    for (Index l = 0; l < r.m; ++l)
+      EXPECT_NEAR(rec.mus[k][static_cast<std::size_t>(l)], state[r.n + l],
+                  1e-12 * (1.0 + std::abs(state[r.n + l])))
+          << "t = " << t << " constraint " << l;
+  }
   // Continuing a run gives the same broadcasts as one long run.
   d.run(3.0, 0.0, rec);
   Driver<LinearPlant> once(r.problem(), r.graph, Trigger<double>(tp, N),
