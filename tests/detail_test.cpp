@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <random>
 #include <set>
@@ -20,6 +21,7 @@
 
 #include "etopt/detail/broadcast_line.hpp"
 #include "etopt/detail/event_tree.hpp"
+#include "etopt/detail/grid.hpp"
 #include "etopt/detail/sweep_sort.hpp"
 #include "etopt/detail/thread_pool.hpp"
 
@@ -336,6 +338,56 @@ TEST(ThreadPool, AFailedPrologueRunsNoItemAndIsRethrown) {
     pool.finish();
     EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), 5);
   }
+}
+
+// ---- Grid ------------------------------------------------------------------------------------
+
+/// The double nearest the decimal k N / 10^p, by strtod of its text (independent of Grid).
+double decimal(unsigned long long kn, int p) {
+  return std::strtod((std::to_string(kn) + "e-" + std::to_string(p)).c_str(), nullptr);
+}
+
+TEST(Grid, DecimalStepsGiveTheDoubleNearestEachDecimalTime) {
+  using etopt::detail::Grid;
+  // The products that miss: 3 x 0.1 and 7 x 0.05 in floating point.
+  EXPECT_NE(3 * 0.1, 0.3);
+  EXPECT_NE(7 * 0.05, 0.35);
+  EXPECT_EQ(Grid(0.1).at(3), 0.3);
+  EXPECT_EQ(Grid(0.01).at(30), 0.3);
+  EXPECT_EQ(Grid(0.05).at(7), 0.35);
+  EXPECT_EQ(Grid(0.1).at(0), 0.0);
+  // Every k up to 1e5 for several typed steps: nearest double of k N / 10^p, increasing.
+  const std::vector<std::pair<double, std::pair<unsigned long long, int>>> steps = {
+      {0.1, {1, 1}}, {0.01, {1, 2}}, {0.05, {5, 2}}, {0.025, {25, 3}},
+      {0.3, {3, 1}}, {1e-9, {1, 9}}, {2.5, {25, 1}}, {0.0017, {17, 4}}};
+  for (const auto& [h, np] : steps) {
+    const Grid g(h);
+    EXPECT_TRUE(g.decimal()) << h;
+    double prev = -1.0;
+    for (unsigned long long k = 0; k <= 100000; ++k) {
+      const double t = g.at(k);
+      ASSERT_EQ(t, decimal(k * np.first, np.second)) << "h = " << h << ", k = " << k;
+      ASSERT_GT(t, prev);
+      prev = t;
+    }
+  }
+  // Grids whose decimal times coincide give the same doubles.
+  for (std::size_t k = 0; k <= 1000; ++k)
+    ASSERT_EQ(Grid(0.1).at(k), Grid(0.01).at(10 * k)) << k;
+}
+
+TEST(Grid, OtherStepsKeepTheProduct) {
+  using etopt::detail::Grid;
+  for (const double h : {1.0 / 3.0, std::sqrt(2.0), 0.1 + 1e-17 * 7, 1e-30}) {
+    const Grid g(h);
+    if (g.decimal()) continue;  // 0.1 + tiny may be 0.1 itself
+    for (std::size_t k = 0; k < 1000; ++k)
+      ASSERT_EQ(g.at(k), static_cast<double>(k) * h);
+  }
+  EXPECT_FALSE(Grid(1.0 / 3.0).decimal());
+  EXPECT_FALSE(Grid(std::sqrt(2.0)).decimal());
+  EXPECT_FALSE(Grid(0.0).decimal());
+  EXPECT_FALSE(Grid(std::numeric_limits<double>::quiet_NaN()).decimal());
 }
 
 }  // namespace

@@ -265,6 +265,35 @@ TEST(DriverSampling, SamplesOnTheGridIncludingTEndAndShowTheLastBroadcast) {
   EXPECT_EQ(once.broadcasts_total(), total);
 }
 
+TEST(DriverSampling, PeriodicInstantsAndSamplesMeetAtTheSameDecimalTimes) {
+  // Period 0.1 and output_dt 0.01: instant k at the double nearest k / 10, sample j at the
+  // double nearest j / 100 (detail/grid.hpp), so every instant is a sample time, shows its new
+  // value there, and 0.3 is 0.3 (3 x 0.1 would be 0.30000000000000004).
+  const auto p = etopt_test::example1_problem(0.04);
+  auto tp = Trigger<double>::automatic(TriggerRule::periodic, 8,
+                                       etopt::admissible_gamma(p.M_lo(), p.M_hi()), 0.1);
+  tp.period = 0.1;
+  Driver<LinearPlant> d(p, etopt_test::example1_graph(), Trigger<double>(tp, 8),
+                        etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+  Recorder rec;
+  rec.keep_samples = true;
+  d.run(1.0, 0.01, rec);
+  ASSERT_EQ(rec.sample_times.size(), 101u);
+  EXPECT_EQ(rec.sample_times[30], 0.3);
+  EXPECT_EQ(rec.sample_times[35], 0.35);
+  std::size_t instants = 0;
+  for (const auto& b : rec.broadcasts) {
+    if (b.agent != 0 || b.cause != BroadcastCause::periodic) continue;
+    ++instants;
+    const auto at = std::find(rec.sample_times.begin(), rec.sample_times.end(), b.t);
+    ASSERT_NE(at, rec.sample_times.end()) << "instant " << b.t << " is no sample time";
+    const auto k = static_cast<std::size_t>(at - rec.sample_times.begin());
+    EXPECT_EQ(b.t, static_cast<double>(k / 10) / 10.0) << "the double nearest k / 10";
+    EXPECT_EQ(rec.samples[k][0].y_tilde, b.value) << "t = " << b.t;
+  }
+  EXPECT_EQ(instants, 10u);
+}
+
 TEST(DriverSampling, AContinuedRunKeepsInstantsBeyondTheFirstHorizon) {
   // Mixed rule with a large c_abs: tau = gamma + c / |g| is ~4 s, beyond the first run's
   // horizon (0.1 s). Continuing to t = 20 must give the broadcasts of one run to 20.

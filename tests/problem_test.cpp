@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -86,7 +88,42 @@ TEST(ProblemExample1, InconsistentRhsIsRejectedNamingTheConstraint) {
     example1_problem(1.0, {1.0, 1.0, 1.0, 2.0});
   });
   EXPECT_TRUE(contains(msg, "inconsistent")) << msg;
-  EXPECT_TRUE(contains(msg, "task") || contains(msg, "agent")) << msg;
+  // The rows' one dependency is v^T C = 0 with v = (1, 1, -1, -1) (agent1 + agent2 = task1 +
+  // task2), so all four are involved; the row named first, l, is -(1 / v_l) sum_{k != l} v_k c_k
+  // and needs the rhs d_l - (v^T d) / v_l.
+  const Eigen::Vector4d d(1.0, 1.0, 1.0, 2.0), v(1.0, 1.0, -1.0, -1.0);
+  const std::vector<std::string> names = {"agent1", "agent2", "task1", "task2"};
+  try {
+    example1_problem(1.0, d);
+    ADD_FAILURE() << "no exception";
+  } catch (const etopt::inconsistent_constraints& e) {
+    auto rows = e.rows();
+    ASSERT_EQ(rows.size(), 4u);
+    const Index l = rows.front();
+    const std::string what = e.what();
+    EXPECT_TRUE(contains(what, "constraint " + names[static_cast<std::size_t>(l)] + " (rhs " +
+                                   (d[l] == 2.0 ? "2" : "1") +
+                                   ") is a combination of the "
+                                   "constraints "))
+        << what;
+    const double required = d[l] - v.dot(d) / v[l];
+    std::ostringstream req;
+    req << required;
+    EXPECT_TRUE(contains(what, "require rhs " + req.str() + " for it")) << what;
+    std::sort(rows.begin(), rows.end());
+    EXPECT_EQ(rows, (std::vector<std::ptrdiff_t>{0, 1, 2, 3}));
+  }
+  // One row twice another: the combination with its coefficient, the rhs it needs.
+  std::vector<Cost> costs = {Cost::quadratic(1.0), Cost::quadratic(2.0)};
+  SparseMatrix C(2, 2);
+  C.insert(0, 0) = 1, C.insert(0, 1) = 1, C.insert(1, 0) = 2, C.insert(1, 1) = 2;
+  const std::string two = invalid_model_message([&] {
+    Problem(costs, C, Eigen::Vector2d(1.0, 3.0), {}, {"x", "y"}, {"r1", "r2"});
+  });
+  EXPECT_TRUE(contains(two,
+                       "constraint r2 (rhs 3) is a combination of the constraint r1 (r2 = 2 "
+                       "r1), whose right-hand side requires rhs 2 for it"))
+      << two;
   // Consistent rhs (both pairs of rows sum to 2) are accepted.
   EXPECT_NO_THROW(example1_problem(1.0, {1.5, 0.5, 1.0, 1.0}));
   // with_rhs applies the same check.

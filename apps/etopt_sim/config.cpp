@@ -333,7 +333,8 @@ void Reader::read_simulation(const Map& top) {
   if (const Node* v = sim.get("cost_scale")) o.cost_scale = positive(*v, sim.name("cost_scale"));
   if (const Node* v = sim.get("physical")) o.physical = boolean(*v, sim.name("physical"));
   if (const Node* v = sim.get("threads"))
-    o.threads = static_cast<int>(integer(*v, sim.name("threads"), 1, 4096, "an integer >= 1"));
+    o.threads =
+        static_cast<int>(integer(*v, sim.name("threads"), 1, 4096, "an integer from 1 to 4096"));
   if (const Node* v = sim.get("state_bound"))
     o.state_bound = auto_positive(*v, sim.name("state_bound"), false);
   if (const Node* v = sim.get("max_broadcast_rate"))
@@ -431,8 +432,10 @@ void Reader::read_trigger(const Node* node, const Loc& fallback) {
   } else {
     t.kappa_loc = tr.loc();
   }
-  if (const Node* v = tr.get("period"))
+  if (const Node* v = tr.get("period")) {
     t.period = positive(*v, tr.name("period"), "a number > 0 (seconds)");
+    t.period_loc = v->loc;
+  }
   t.threshold_loc = tr.loc();
   if (const Node* v = tr.get("threshold")) {
     t.threshold = number(*v, tr.name("threshold"), "a number >= 0");
@@ -757,7 +760,9 @@ void Reader::read_problem(const Node& prob) {
       spec.terms.emplace_back(it->second, coef);
     }
     if (!nonzero) bad(terms, who + ": terms", "at least one nonzero coefficient");
-    spec.rhs = finite(cm.need("rhs", "a number"), who + ": rhs");
+    const Node& rhs = cm.need("rhs", "a number");
+    spec.rhs = finite(rhs, who + ": rhs");
+    spec.rhs_loc = rhs.loc;
     s_.constraints.push_back(std::move(spec));
   }
 }

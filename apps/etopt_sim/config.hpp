@@ -66,6 +66,7 @@ struct ConstraintSpec {
   Loc loc;                                    ///< the constraint's `name` value
   std::vector<std::pair<int, double>> terms;  ///< (agent index, coefficient), file order
   double rhs = 0.0;
+  Loc rhs_loc;  ///< the `rhs` value (a `--set` override has its own)
 };
 
 struct ScenarioSpec {
@@ -95,6 +96,7 @@ struct TriggerSpec {
   std::optional<double> kappa;  ///< nullopt = auto
   Loc kappa_loc;
   double period = 0.01;
+  Loc period_loc;  ///< where period was given (none: the default)
   double threshold = 0.0;
   Loc threshold_loc;
 };

@@ -101,20 +101,50 @@ OutputEstimate estimate_outputs(const OutputShape& sh) {
   e.events_lower_bound = sh.rule_unknown;
   const double id = sh.agent_id_length, name = sh.constraint_name_length;
   const double either = sh.n + sh.m > 0 ? (sh.n * id + sh.m * name) / (sh.n + sh.m) : id;
-  e.bytes = e.trace_rows * (id + 7.0 * number_bytes + 8.0) +
-            e.multiplier_rows * (name + 3.0 * number_bytes + 4.0) +
-            e.event_rows * (either + 2.0 * number_bytes + 14.0) + 200.0;
+  e.trace_bytes = e.trace_rows * (id + 7.0 * number_bytes + 8.0);
+  e.multiplier_bytes = e.multiplier_rows * (name + 3.0 * number_bytes + 4.0);
+  e.event_bytes = e.event_rows * (either + 2.0 * number_bytes + 14.0);
+  e.bytes = e.trace_bytes + e.multiplier_bytes + e.event_bytes + 200.0;
   return e;
 }
 
-void check_output_size(const Spec& spec, const OutputEstimate& e) {
+void check_output_size(const Spec& spec, const OutputEstimate& e,
+                       const std::vector<double>& gamma) {
   const double limit = spec.limits.max_output_bytes;
   if (!(limit > 0) || e.bytes <= limit) return;
+  const std::string over =
+      "the outputs would be " + e.describe() + ", above the limit of " + format_bytes(limit) + "; ";
+  const auto& t = spec.sim.trigger;
+  if (e.event_bytes > e.trace_bytes + e.multiplier_bytes) {
+    // Most of it is events.csv: the broadcast rate, which output_dt and output.agents leave.
+    if (t.rule == etopt::TriggerRule::periodic)
+      throw LimitError(t.period_loc.source ? t.period_loc : spec.sim.t_end_loc,
+                       "simulation.trigger.period = " + num(t.period) +
+                           " s: every agent and constraint broadcasts t_end / period times "
+                           "(t_end = " +
+                           num(spec.sim.t_end) + " s): " + over +
+                           "raise simulation.trigger.period, shorten simulation.t_end, or pass "
+                           "--force to run anyway");
+    std::size_t low = 0;
+    const auto& g = gamma;
+    for (std::size_t a = 1; a < g.size(); ++a)
+      if (g[a] > 0 && (!(g[low] > 0) || g[a] < g[low])) low = a;
+    if (!g.empty() && g[low] > 0) {
+      const bool given = t.gamma.value[low].has_value();
+      const Loc& at = given ? t.gamma.loc[low] : t.gamma.key_loc;
+      throw LimitError(at.source ? at : spec.sim.t_end_loc,
+                       "simulation.trigger.gamma = " + num(g[low]) + " (" +
+                           spec.name_of(static_cast<int>(low)) + (given ? "" : ", auto") +
+                           ", the smallest): an agent that receives nothing broadcasts every "
+                           "gamma, so about t_end / gamma times (t_end = " +
+                           num(spec.sim.t_end) + " s): " + over +
+                           "raise gamma, shorten simulation.t_end, or pass --force to run anyway");
+    }
+  }
   throw LimitError(spec.sim.t_end_loc,
-                   "simulation.t_end = " + num(spec.sim.t_end) + " s with output_dt = " +
-                       num(spec.sim.output_dt) + " s: the outputs would be " + e.describe() +
-                       ", above the limit of " + format_bytes(limit) +
-                       "; raise simulation.output_dt, shorten t_end, trace fewer agents "
+                   "simulation.t_end = " + num(spec.sim.t_end) +
+                       " s with output_dt = " + num(spec.sim.output_dt) + " s: " + over +
+                       "raise simulation.output_dt, shorten t_end, trace fewer agents "
                        "(output.agents), or pass --force to run anyway");
 }
 

@@ -33,6 +33,7 @@ struct OutputEstimate {
   double trace_rows = 0, multiplier_rows = 0;
   double event_rows = 0;  ///< a lower bound for the absolute and centralized rules
   bool events_lower_bound = false;
+  double trace_bytes = 0, multiplier_bytes = 0, event_bytes = 0;
   double bytes = 0;  ///< all CSV files together
   /// "traces.csv ~N rows (K agents x S samples), ...", for messages and --validate.
   std::string describe() const;
@@ -55,7 +56,9 @@ inline OutputEstimate estimate_outputs(const Spec& spec, const std::vector<doubl
   return estimate_outputs(shape_of(spec, gamma));
 }
 
-/// Throws LimitError (at simulation.t_end) when the estimate is above spec.limits.
-void check_output_size(const Spec& spec, const OutputEstimate& e);
+/// Throws LimitError when the estimate is above spec.limits: at simulation.t_end, or where
+/// events.csv is most of it at the trigger parameter that sets the broadcast rate (the
+/// smallest gamma of the n + m in force, the period).
+void check_output_size(const Spec& spec, const OutputEstimate& e, const std::vector<double>& gamma);
 
 }  // namespace etopt_sim

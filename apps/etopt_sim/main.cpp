@@ -104,6 +104,9 @@ int run_cli(int argc, char** argv) {
     options.progress = ::isatty(STDERR_FILENO) != 0;
     options.interrupt = &interrupt_signal;
     install_interrupt_handlers();
+    // A file-size limit (RLIMIT_FSIZE) then fails a write with EFBIG - an output error, exit 1,
+    // summary.json "failed" - instead of killing the process with SIGXFSZ mid-write.
+    ::signal(SIGXFSZ, SIG_IGN);
     etopt_sim::run(spec, options);
     return exit_ok;
   } catch (const etopt_sim::Interrupted& e) {

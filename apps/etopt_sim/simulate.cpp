@@ -311,6 +311,18 @@ Model build(const Spec& spec, const RunGuard* guard = nullptr) {
       problem.emplace(std::move(costs), C, d, po, ids, names);
       return 0;
     });
+  } catch (const etopt::inconsistent_constraints& e) {
+    // At a right-hand side among the rows involved that a --set gave, else at the row named.
+    const auto& rows = e.rows();
+    Loc where = spec.constraints[static_cast<std::size_t>(rows.front())].loc;
+    for (const auto l : rows) {
+      const Loc& rhs = spec.constraints[static_cast<std::size_t>(l)].rhs_loc;
+      if (rhs.source && rhs.line == 0) {
+        where = rhs;
+        break;
+      }
+    }
+    throw InputError(where, e.what());
   } catch (const etopt::invalid_model& e) {
     const std::string msg = e.what();
     for (const auto& c : spec.constraints)
@@ -731,16 +743,37 @@ void print_trigger_values(std::ostream& out, const Spec& spec, const char* what,
   }
   const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
   out << "  " << what << " in [" << fmt(*lo) << ", " << fmt(*hi) << "]";
-  if (v.size() > 40) {
-    out << " (" << v.size() << " values; summary.json lists them)\n";
+  constexpr std::size_t listed = 40;
+  std::vector<std::size_t> shown;
+  std::vector<double> rest;  // the auto values left out of a long table
+  for (std::size_t a = 0; a < v.size(); ++a) {
+    if (v.size() <= listed || given.value[a])
+      shown.push_back(a);
+    else
+      rest.push_back(v[a]);
+  }
+  if (shown.size() > listed) {
+    out << " (" << v.size() << " values, " << shown.size()
+        << " given; a run's summary.json lists them)\n";
     return;
   }
-  out << ":\n";
+  if (shown.empty()) {
+    out << " (" << v.size() << " values, all auto: " << auto_text << ")\n";
+    return;
+  }
+  out << (rest.empty() ? std::string(":") : " (" + std::to_string(v.size()) + " values), given:")
+      << "\n";
   std::vector<std::string> names;
-  names.reserve(v.size());
-  for (int a = 0; a < spec.n() + spec.m(); ++a)
-    names.push_back(spec.name_of(a) + (given.value[static_cast<std::size_t>(a)] ? "" : " (auto)"));
-  print_number_table(out, names, v);
+  std::vector<double> values;
+  for (const std::size_t a : shown) {
+    names.push_back(spec.name_of(static_cast<int>(a)) + (given.value[a] ? "" : " (auto)"));
+    values.push_back(v[a]);
+  }
+  print_number_table(out, names, values);
+  if (rest.empty()) return;
+  const auto [rlo, rhi] = std::minmax_element(rest.begin(), rest.end());
+  out << "  auto (" << auto_text << ") for the other " << rest.size() << ": "
+      << (*rlo == *rhi ? fmt(*rlo) : "[" + fmt(*rlo) + ", " + fmt(*rhi) + "]") << "\n";
 }
 
 }  // namespace
@@ -811,7 +844,7 @@ void validate(const Spec& spec, std::ostream& out) {
   out << "warnings: " << model.warnings.size() << "\n";
   for (const auto& w : model.warnings)
     out << "  - " << w << "\n";
-  check_output_size(spec, estimate);
+  check_output_size(spec, estimate, model.gamma);
 }
 
 void run(const Spec& spec, const RunOptions& options) {
@@ -891,9 +924,10 @@ void run(const Spec& spec, const RunOptions& options) {
   };
   try {
     model = build(spec, &guard);
-    // Refused before anything is written (exit 2): the folder keeps what it had.
-    check_output_size(spec, estimate_outputs(spec, model.gamma));
-  } catch (const LimitError&) {
+    check_output_size(spec, estimate_outputs(spec, model.gamma), model.gamma);
+  } catch (const InputError&) {
+    throw;  // found before the run (as --validate finds it): the folder keeps what it had
+  } catch (const etopt::invalid_model&) {
     throw;
   } catch (...) {
     fail_current(false);
@@ -907,6 +941,8 @@ void run(const Spec& spec, const RunOptions& options) {
     write_json_file(summary_path, summary_head(spec, &model), false);
     auto& drv = *model.driver;
     rec = std::make_unique<Recorder>(spec, drv, dir, options);
+    for (const auto& w : spec.warnings)  // the reader's; the driver reports its own in run()
+      rec->on_warning(w);
     drv.run(spec.sim.t_end, spec.sim.output_dt, *rec);
 
     Json j = summary_head(spec, &model);

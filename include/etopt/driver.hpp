@@ -47,6 +47,7 @@
 #include "etopt/agent.hpp"
 #include "etopt/cost.hpp"
 #include "etopt/detail/event_tree.hpp"
+#include "etopt/detail/grid.hpp"
 #include "etopt/detail/odeint_dopri5.hpp"
 #include "etopt/detail/prefetch.hpp"
 #include "etopt/detail/sweep_sort.hpp"
@@ -315,9 +316,10 @@ class Driver {
     else
       reschedule_beyond_horizon();
     View view(*this);
-    std::size_t k = first_sample_index(output_dt);
+    const detail::Grid grid(output_dt);
+    std::size_t k = first_sample_index(grid);
     for (;;) {
-      const double ts = sample_time(k, output_dt, t_end);
+      const double ts = sample_time(k, grid, t_end);
       const double t_ev = next_event_time();
       const double t_sc = next_scenario_ < scenario_.size()
                               ? scenario_[next_scenario_].at
@@ -1067,21 +1069,23 @@ class Driver {
   }
 
   // ---- sampling -----------------------------------------------------------------------------
-  std::size_t first_sample_index(double dt) const {
-    if (!(dt > 0)) return std::numeric_limits<std::size_t>::max();
+  /// Sample k is at grid.at(k) (detail/grid.hpp: 0.35, not 7 x 0.05 = 0.35000000000000003).
+  std::size_t first_sample_index(const detail::Grid& grid) const {
+    if (!(grid.step() > 0)) return std::numeric_limits<std::size_t>::max();
     if (sampled_upto_ < 0) return 0;
-    auto k = static_cast<std::size_t>(std::floor(sampled_upto_ / dt));
-    while (static_cast<double>(k) * dt <= sampled_upto_)
+    auto k = static_cast<std::size_t>(std::floor(sampled_upto_ / grid.step()));
+    while (grid.at(k) <= sampled_upto_)
       ++k;
     return k;
   }
-  static double sample_time(std::size_t k, double dt, double t_end) {
+  static double sample_time(std::size_t k, const detail::Grid& grid, double t_end) {
     if (k == std::numeric_limits<std::size_t>::max())
       return std::numeric_limits<double>::infinity();
-    const double t = static_cast<double>(k) * dt;
+    const double dt = grid.step();
+    const double t = grid.at(k);
     if (t > t_end) {
       // t_end is always sampled: the first grid point past it is replaced by t_end.
-      const double prev = static_cast<double>(k - 1) * dt;
+      const double prev = grid.at(k - 1);
       if (k > 0 && prev < t_end && t_end - prev > 1e-9 * dt) return t_end;
       return std::numeric_limits<double>::infinity();
     }
@@ -1183,12 +1187,13 @@ class Driver {
       return;
     }
     if (trigger_.rule() == TriggerRule::periodic) {
-      const double T = trigger_.params().period;
+      // Instant k at period_grid_.at(k): 0.3 for the third of 0.1, as a sample grid of 0.01
+      // has it (detail/grid.hpp), so a broadcast and a sample at 0.3 meet.
       std::size_t k = period_index_ + 1;
-      while (static_cast<double>(k) * T <= t + options_.event_tol)
+      while (period_grid_.at(k) <= t + options_.event_tol)
         ++k;
       period_index_ = k - 1;
-      global_next_ = static_cast<double>(k) * T;
+      global_next_ = period_grid_.at(k);
       return;
     }
     // centralized: A tau^2 >= h with e = tau (g, r) since everybody broadcast at t.
@@ -1463,7 +1468,7 @@ class Driver {
       apply_change(T, scenario_[k], obs);
     try {
       problem_.check_consistency();
-    } catch (const invalid_model& e) {
+    } catch (const inconsistent_constraints& e) {
       // Named by the changes of this instant (their labels: etopt_sim's give file:line).
       std::string which = scenario_[next_scenario_].label;
       if (last - next_scenario_ > 1) {
@@ -1472,7 +1477,7 @@ class Driver {
           which += ", " + scenario_[k].label;
         which += ")";
       }
-      throw invalid_model(which + ": " + e.what());
+      throw inconsistent_constraints(which + ": " + e.what(), e.rows());
     }
     next_scenario_ = last;
     const Index nn = n(), mm = m();
@@ -1574,7 +1579,8 @@ class Driver {
         dt0 = std::min(dt0, 0.1 * a.observer().eps());
     stepper.initialize(cz_, t_, dt0);
     View view(*this);
-    std::size_t k = first_sample_index(output_dt);
+    const detail::Grid grid(output_dt);
+    std::size_t k = first_sample_index(grid);
     auto advance = [&](double T) {
       try {
         while (stepper.current_time() < T) {
@@ -1603,7 +1609,7 @@ class Driver {
         stepper.calc_state(T, cz_);
     };
     for (;;) {
-      const double ts = sample_time(k, output_dt, t_end);
+      const double ts = sample_time(k, grid, t_end);
       const double t_sc = next_scenario_ < scenario_.size()
                               ? scenario_[next_scenario_].at
                               : std::numeric_limits<double>::infinity();
@@ -1679,6 +1685,7 @@ class Driver {
   double march_step_ = 1e-3;
   double global_next_ = std::numeric_limits<double>::infinity();
   std::size_t period_index_ = 0;
+  detail::Grid period_grid_{trigger_.params().period};
 
   static constexpr std::size_t kFewPops = 8;  ///< instant(): popped one by one before pop_upto
   std::uint32_t instant_id_ = 0, stamp_id_ = 0;

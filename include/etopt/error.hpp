@@ -6,8 +6,11 @@
 //    s^2 + (k1/eps) s + k2/eps^2 is Hurwitz iff k1 > 0 and k2 > 0; see ALGORITHM.md ERRATUM 2)".
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace etopt {
 
@@ -22,6 +25,19 @@ class error : public std::runtime_error {
 class invalid_model : public error {
  public:
   using error::error;
+};
+
+/// C x = d has no solution: a row that is a combination of other rows has a right-hand side
+/// that contradicts theirs. rows() holds that row first, then the rows it is a combination of
+/// (constraint indices, ascending): one of their right-hand sides (or coefficients) is wrong.
+class inconsistent_constraints : public invalid_model {
+ public:
+  inconsistent_constraints(const std::string& message, std::vector<std::ptrdiff_t> rows)
+      : invalid_model(message), rows_(std::move(rows)) {}
+  const std::vector<std::ptrdiff_t>& rows() const noexcept { return rows_; }
+
+ private:
+  std::vector<std::ptrdiff_t> rows_;
 };
 
 /// The simulation cannot continue: a non-finite or exploding state, a stepper that cannot make

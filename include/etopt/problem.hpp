@@ -518,8 +518,9 @@ class Problem {
   }
 
  public:
-  /// Throws invalid_model if C x = d has no solution (a dependent row whose rhs contradicts
-  /// the others), naming the row and the miss.
+  /// Throws inconsistent_constraints if C x = d has no solution: names the first dependent
+  /// row whose rhs contradicts the rows it is a combination of, that combination, and the rhs
+  /// they require.
   void check_consistency() const {
     if (independent_.empty()) return;
     SparseMatrix Cr = reduced_rows(independent_);
@@ -538,18 +539,59 @@ class Problem {
       double rowscale = std::abs(d_[l]);
       for (SparseMatrix::InnerIterator it(C_, l); it; ++it)
         rowscale += std::abs(it.value() * x[it.col()]);
-      if (std::abs(res[l]) > options_.feasibility_tol * std::max(1.0, rowscale)) {
-        std::ostringstream os;
-        os.precision(17);
-        os << "constraints are inconsistent: constraint " << constraint_name(l) << " (rhs "
-           << raw_d_[l] << ") cannot hold together with the others; the closest point misses it by "
-           << res[l] * scale_ << " (expected C x = d to have a solution)";
-        throw invalid_model(os.str());
-      }
+      if (std::abs(res[l]) > options_.feasibility_tol * std::max(1.0, rowscale))
+        throw_inconsistent(l, Cr, ldlt);
     }
   }
 
  private:
+  /// Row l is a combination sum_k w_k c_k of the independent rows (exactly: C_r's rows span
+  /// it), the same for C and its normalised C' = C / sqrt(p); its rhs should be sum_k w_k d_k.
+  template <class Ldlt>
+  [[noreturn]] void throw_inconsistent(Index l, const SparseMatrix& Cr, const Ldlt& ldlt) const {
+    const Eigen::VectorXd row = Eigen::VectorXd(C_.row(l).transpose());
+    const Eigen::VectorXd w = ldlt.solve(Eigen::VectorXd(Cr * row));
+    const double big = w.cwiseAbs().maxCoeff();
+    std::vector<Index> rows = {l};
+    std::vector<double> weights;
+    double required = 0.0;
+    for (std::size_t k = 0; k < independent_.size(); ++k) {
+      const double wk = w[static_cast<Index>(k)];
+      if (!(std::abs(wk) > 1e-9 * big)) continue;
+      rows.push_back(independent_[k]);
+      weights.push_back(wk);
+      required += wk * raw_d_[independent_[k]];
+    }
+    std::ostringstream os;
+    os.precision(17);
+    constexpr std::size_t shown = 8;
+    os << "constraints are inconsistent: constraint " << constraint_name(l) << " (rhs " << raw_d_[l]
+       << ") is a combination of the constraint" << (weights.size() > 1 ? "s" : "") << " ";
+    for (std::size_t k = 1; k < rows.size() && k <= shown; ++k)
+      os << (k > 1 ? ", " : "") << constraint_name(rows[k]);
+    if (rows.size() > shown + 1) os << " and " << rows.size() - 1 - shown << " more";
+    os << " (" << constraint_name(l) << " =";
+    for (std::size_t k = 0; k < weights.size() && k < shown; ++k) {
+      const double wk = weights[k];
+      os << (wk < 0 ? " - " : (k > 0 ? " + " : " "));
+      if (std::abs(std::abs(wk) - 1.0) > 1e-12) {
+        std::ostringstream c;
+        c.precision(6);
+        c << std::abs(wk);
+        os << c.str() << " ";
+      }
+      os << constraint_name(rows[k + 1]);
+    }
+    if (weights.size() > shown) os << " ...";
+    std::ostringstream r;  // a sum of products: its last digits are rounding
+    r.precision(12);
+    r << required;
+    os << "), whose right-hand side" << (weights.size() > 1 ? "s require" : " requires") << " rhs "
+       << r.str() << " for it; expected C x = d to have a solution (one of these "
+       << "right-hand sides, or a coefficient, is wrong)";
+    throw inconsistent_constraints(os.str(), std::move(rows));
+  }
+
   std::vector<Cost> costs_;
   SparseMatrix raw_C_;
   Eigen::VectorXd raw_d_;

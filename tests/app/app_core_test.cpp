@@ -75,7 +75,7 @@ TEST(Limits, TenMillionAgentsGiveAnEstimateFarAboveTheLimit) {
   EXPECT_EQ(e.trace_rows, 2.001e10);
   EXPECT_GT(e.bytes, 1e12);
   try {
-    etopt_sim::check_output_size(spec, e);
+    etopt_sim::check_output_size(spec, e, {});
     FAIL() << "expected a LimitError";
   } catch (const LimitError& ex) {
     const std::string msg = ex.what();

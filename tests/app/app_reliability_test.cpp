@@ -249,6 +249,32 @@ TEST(Limits, OutputsAboveTheLimitAreRefusedBeforeTheRun) {
       << small.out;
 }
 
+TEST(Limits, TooManyBroadcastsNameTheTriggerParameter) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  // Example 1's t_end = 20 s: gamma = 1e-9 for x21 alone gives ~2e10 broadcasts of x21;
+  // output_dt and output.agents cannot shrink events.csv, so the message names gamma.
+  const std::string gamma = "simulation.trigger.gamma={x21: 1e-9}";
+  const Result g = run({ex1, "--out", out.string(), "--set", gamma}, dir);
+  EXPECT_EQ(g.code, 2) << g.err;
+  for (const auto& w :
+       {"etopt_sim: --set " + gamma + ": simulation.trigger.gamma = 1e-09 (x21, the smallest)",
+        std::string("about t_end / gamma times (t_end = 20 s)"),
+        std::string("events.csv about 2e+10 rows"), std::string("raise gamma")})
+    EXPECT_TRUE(contains(g.err, w)) << "expected '" << w << "' in\n" << g.err;
+  EXPECT_FALSE(contains(g.err, "output_dt")) << g.err;
+  const std::string period = "simulation.trigger.period=1e-9";
+  const Result p = run(
+      {ex1, "--out", out.string(), "--set", "simulation.trigger.rule=periodic", "--set", period},
+      dir);
+  EXPECT_EQ(p.code, 2) << p.err;
+  for (const auto& w : {"etopt_sim: --set " + period + ": simulation.trigger.period = 1e-09 s",
+                        std::string("events.csv about 1.6e+11 rows"),
+                        std::string("raise simulation.trigger.period")})
+    EXPECT_TRUE(contains(p.err, w)) << "expected '" << w << "' in\n" << p.err;
+  EXPECT_FALSE(fs::exists(out)) << "nothing is written";
+}
+
 TEST(Limits, TenMillionAgentsAreRefusedBeforeTheyAreRead) {
   const auto dir = scratch();
   // 1e7 agents in a network file: 100 MB of YAML, above the 64 MB input limit.
@@ -401,7 +427,8 @@ Result run_with_file_size_limit(const std::vector<std::string>& args, const fs::
     const std::string out = (dir / "stdout.txt").string(), err = (dir / "stderr.txt").string();
     std::freopen(out.c_str(), "w", stdout);
     std::freopen(err.c_str(), "w", stderr);
-    signal(SIGXFSZ, SIG_IGN);  // kept across exec: writes fail with EFBIG instead
+    // SIGXFSZ keeps its default action (ending the process): etopt_sim must ignore it itself.
+    signal(SIGXFSZ, SIG_DFL);
     rlimit lim{max_bytes, max_bytes};
     setrlimit(RLIMIT_FSIZE, &lim);
     std::vector<std::string> all = {sim};

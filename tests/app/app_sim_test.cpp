@@ -265,6 +265,79 @@ TEST(Example1, ValidatePrintsTheDerivedQuantitiesAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(Example1, WarningsOfTheReaderGoToStderrAndSummaryLikeTheModels) {
+  const auto dir = scratch();
+  const auto out = dir / "out";
+  const std::vector<std::string> args = {ex1,
+                                         "--out",
+                                         out.string(),
+                                         "--set",
+                                         "simulation.t_end=1",
+                                         "--set",
+                                         "simulation.trigger.period=0.1",
+                                         "--set",
+                                         "scenario=[{at: 5, rhs: {constraint: task1, "
+                                         "value: 1}}]"};
+  const std::string ignored =
+                        "simulation.trigger.period is used only by rule periodic; ignored "
+                        "with rule decentralized",
+                    never = "scenario[0] (t = 5): after t_end = 1; this change never happens",
+                    model = "rank: C has rank 3";
+  const Result r = run(args, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json s = summary(out);
+  std::vector<std::string> listed;
+  for (const auto& w : s["warnings"])
+    listed.push_back(w.get<std::string>());
+  for (const auto& w : {ignored, never, model}) {
+    EXPECT_NE(r.err.find("etopt_sim: warning: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(w), std::string::npos) << "missing '" << w << "' in\n" << r.err;
+    EXPECT_EQ(std::count_if(listed.begin(), listed.end(),
+                            [&](const std::string& l) { return l.find(w) != std::string::npos; }),
+              1)
+        << w << " once in summary.json";
+  }
+  auto quiet = args;
+  quiet.push_back("-q");
+  EXPECT_EQ(run(quiet, dir).err, "");
+}
+
+TEST(Validate, ALongTriggerTableListsTheGivenValuesAndSummarisesTheAutoOnes) {
+  const auto dir = scratch();
+  // Example 2: 59 generators + 1 constraint, more than validate's 40-row tables.
+  const std::string ex2 = (source_dir.parent_path().parent_path() / "examples" /
+                           "economic_dispatch_118" / "config_static.yaml")
+                              .string();
+  const Result r = run({ex2, "--validate", "--set", "simulation.trigger.gamma={g7: 0.01}"}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::size_t at = r.out.find("  gamma in [0.01, ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const std::string table = r.out.substr(at, r.out.find("KKT optimum") - at);
+  const std::regex shape(
+      "  gamma in \\[0\\.01, ([0-9.]+)\\] \\(60 values\\), given:\n"
+      "  g7  0\\.01\n"
+      "  auto \\(0\\.9 x bound\\) for the other 59: ([0-9.]+)\n"
+      "  r_min in \\[0\\.005, [0-9.]+\\] \\(60 values, all auto: 0\\.5 x gamma\\)\n");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_match(table, m, shape)) << table;
+  EXPECT_EQ(m[1], m[2]) << "the auto value is the top of the range";
+  EXPECT_EQ(r.out.find("summary.json"), std::string::npos) << "--validate writes none";
+}
+
+TEST(Example1, InconsistentRowsPointAtTheRhsThatASetGave) {
+  const auto dir = scratch();
+  // agent1's rhs alone breaks agent1 + agent2 = task1 + task2; the row the check names is
+  // another, but the location is the override the user typed.
+  const std::string set = "problem.constraints.agent1.rhs=1.2";
+  const Result r = run({ex1, "--validate", "--set", set}, dir);
+  ASSERT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(
+      r.err.rfind("etopt_sim: --set " + set + ": constraints are inconsistent: constraint ", 0), 0u)
+      << r.err;
+  for (const char* word : {"agent1", "agent2", "task1", "task2", "require rhs "})
+    EXPECT_NE(r.err.find(word), std::string::npos) << word << " in " << r.err;
+}
+
 TEST(Example1, DisconnectedAgentLeavesTheProblem) {
   const auto dir = scratch();
   const auto out = dir / "out";
@@ -547,14 +620,31 @@ TEST(Failure, NumericalFailureSaysSoInSummary) {
     EXPECT_FALSE(fs::exists(out / f)) << f;
 }
 
-TEST(Failure, InvalidRerunReplacesOldOutputs) {
+TEST(Failure, AnInputErrorBeforeTheRunKeepsTheOldOutputs) {
   const auto dir = scratch();
   const auto out = dir / "out";
   ASSERT_EQ(run({ex1, "--out", out.string(), "-q", "--set", "simulation.t_end=1"}, dir).code, 0);
-  ASSERT_TRUE(fs::exists(out / "traces.csv"));
-  // An input error found while building (not while reading): the folder says so.
-  const Result r =
-      run({ex1, "--out", out.string(), "-q", "--set", "simulation.trigger.r_min=0.5"}, dir);
+  const std::vector<std::string> files = {"traces.csv", "multipliers.csv", "events.csv",
+                                          "summary.json"};
+  std::vector<std::string> before;
+  for (const auto& f : files)
+    before.push_back(read_file(out / f));
+  // Found while reading (a misspelt key), while building (r_min >= gamma) and by the model
+  // (rows that no x satisfies): exit 2 before the run starts, as --validate finds them, so the
+  // folder keeps the previous run's files and its summary.json (which names its own config).
+  for (const std::string set : {"simulation.trigger.gama=0.01", "simulation.trigger.r_min=0.5",
+                                "problem.constraints.task1.rhs=1.2"}) {
+    const Result r = run({ex1, "--out", out.string(), "-q", "--set", set}, dir);
+    EXPECT_EQ(r.code, 2) << set << ": " << r.err;
+    for (std::size_t k = 0; k < files.size(); ++k)
+      EXPECT_EQ(read_file(out / files[k]), before[k]) << set << ": " << files[k];
+    EXPECT_FALSE(fs::exists(out / "traces.csv.part")) << set;
+  }
+  // An input error found during the run (a scenario change at t = 0.5) replaces them: the run
+  // had started, so summary.json says "failed" and no complete CSV is left.
+  const Result r = run({ex1, "--out", out.string(), "-q", "--set", "simulation.t_end=1", "--set",
+                        "scenario=[{at: 0.5, rhs: {constraint: agent1, scale: 1.2}}]"},
+                       dir);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_FALSE(fs::exists(out / "traces.csv"));
   EXPECT_EQ(summary(out)["status"], "failed");

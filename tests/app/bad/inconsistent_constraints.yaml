@@ -15,3 +15,4 @@ simulation: {t_end: 1}
 # expect: constraints are inconsistent
 # expect: constraint r2
 # expect: rhs 3
+# expect: r2 = 2 r1), whose right-hand side requires rhs 2
