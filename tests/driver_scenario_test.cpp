@@ -81,6 +81,122 @@ TEST(DriverValidation, SizeConnectivityAndOptionErrors) {
   EXPECT_THROW(d.run(1.0, 0.0, quiet), invalid_model);  // t_end must exceed the current time
 }
 
+TEST(DriverValidation, OptionsGraphSizeAndEmptyProblem) {
+  const auto p = etopt_test::example1_problem(0.04);
+  const auto g = etopt_test::example1_graph();
+  const auto agents = etopt_test::plain_agents(kZero);
+  auto message = [&](const DriverOptions& o) {
+    return invalid_model_message([&] { Driver<LinearPlant>(p, g, auto_trigger(p), agents, o); });
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const double tol : {-1.0, 0.0, nan}) {
+    DriverOptions o;
+    o.integrator.rel_tol = tol;
+    EXPECT_TRUE(contains(message(o), "rel_tol")) << tol;
+    o = DriverOptions{};
+    o.integrator.abs_tol = tol;
+    EXPECT_TRUE(contains(message(o), "abs_tol")) << tol;
+  }
+  DriverOptions o;
+  o.integrator.max_dt = -1.0;
+  EXPECT_TRUE(contains(message(o), "max_dt = -1 must be finite and >= 0"));
+  o = DriverOptions{};
+  o.integrator.state_bound = 0.0;
+  EXPECT_TRUE(contains(message(o), "integrator: state_bound = 0"));
+  for (const double b : {-1.0, nan}) {
+    o = DriverOptions{};
+    o.state_bound = b;
+    EXPECT_TRUE(contains(message(o), "state_bound")) << b;
+  }
+  o = DriverOptions{};
+  o.max_broadcast_rate = nan;
+  EXPECT_TRUE(contains(message(o), "max_broadcast_rate = nan"));
+  // A graph of the wrong size is named as such (not as a column count of C).
+  EXPECT_TRUE(
+      contains(invalid_model_message([&] {
+                 Driver<LinearPlant>(p, etopt::Graph(3, {{0, 1}, {1, 2}}), auto_trigger(p), agents);
+               }),
+               "driver: graph has 3 nodes, expected n = 4"));
+  // No agents at all: the problem says so.
+  EXPECT_TRUE(contains(invalid_model_message([] {
+                         etopt::Problem({}, etopt::SparseMatrix(0, 0), Eigen::VectorXd(0));
+                       }),
+                       "no agent"));
+}
+
+TEST(DriverValidation, StateIsReadAtTimeAndIndicesAreChecked) {
+  const auto p = etopt_test::example1_problem(0.04);
+  auto make = [&] {
+    return Driver<LinearPlant>(p, etopt_test::example1_graph(), auto_trigger(p),
+                               etopt_test::plain_agents(Eigen::Vector4d(0.1, 0.2, 0.3, 0.4)));
+  };
+  auto d = make(), fresh = make();
+  etopt::NullObserver quiet;
+  d.run(2.0, 0.0, quiet);
+  // Before or after time(): the plants cannot be stepped back, and stepping one ahead would
+  // change the rest of the run. Refused, with no side effect (the continued run is unchanged).
+  for (const double t : {1.5, 3.0})
+    EXPECT_TRUE(contains(invalid_model_message([&] { d.sample(0, t); }),
+                         "expected the driver's time() = 2"))
+        << t;
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.mu(0, 1.0); }), "time() = 2"));
+  EXPECT_EQ(d.sample(0).x, d.sample(0, 2.0).x);
+  d.run(4.0, 0.0, quiet);
+  fresh.run(4.0, 0.0, quiet);
+  for (Index i = 0; i < 4; ++i) {
+    EXPECT_EQ(d.sample(i).x, fresh.sample(i).x);
+    EXPECT_EQ(d.sample(i).y, fresh.sample(i).y);
+  }
+  // Indices: every accessor names itself and the range.
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.sample(7); }),
+                       "driver: sample(7): index out of range [0, 4)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.sample(-1); }), "sample(-1)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.broadcasts(99); }),
+                       "broadcasts(99): index out of range [0, 8)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.min_interval(8); }), "min_interval(8)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.mu(5, 4.0); }), "mu(5)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.mu_tilde(4); }), "mu_tilde(4)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.agent(4); }), "agent(4)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.virtual_agent(4); }), "virtual_agent(4)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.agent_active(4); }), "agent_active(4)"));
+  EXPECT_TRUE(
+      contains(invalid_model_message([&] { d.constraint_active(-2); }), "constraint_active(-2)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.pending_kinks(4); }), "pending_kinks(4)"));
+  EXPECT_EQ(d.broadcasts(7), fresh.broadcasts(7));  // the last valid index
+}
+
+TEST(DriverValidation, ScheduleRefusesWhatCouldNotBeAppliedAndTheDriverGoesOn) {
+  const auto p = etopt_test::example1_problem(0.04);
+  Driver<LinearPlant> d(p, etopt_test::example1_graph(), auto_trigger(p),
+                        etopt_test::plain_agents(kZero), etopt_test::optimisation_only());
+  EXPECT_TRUE(
+      contains(invalid_model_message([&] { d.schedule(ScenarioChange::rhs_value(1.0, 4, 5.0)); }),
+               "constraint index 4 out of range (m = 4)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] {
+                         d.schedule(
+                             ScenarioChange::cost_change(1.0, -1, etopt::Cost::quadratic(1)));
+                       }),
+                       "agent index -1 out of range (n = 4)"));
+  ScenarioChange no_cost = ScenarioChange::cost_change(1.0, 0, etopt::Cost::quadratic(1));
+  no_cost.cost.reset();
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.schedule(no_cost); }), "without a cost"));
+  EXPECT_TRUE(contains(invalid_model_message([&] {
+                         d.schedule(ScenarioChange::disconnect(1.0, {2, 9}));
+                       }),
+                       "agent index 9 out of range"));
+  etopt::NullObserver quiet;
+  d.run(5.0, 0.0, quiet);  // none of them was kept: the run goes on
+  EXPECT_EQ(d.time(), 5.0);
+  // A change in the past (or at the present instant) cannot be applied.
+  EXPECT_TRUE(
+      contains(invalid_model_message([&] { d.schedule(ScenarioChange::rhs_value(2.0, 0, 6.0)); }),
+               "not after the driver's time 5"));
+  EXPECT_THROW(d.schedule(ScenarioChange::rhs_value(5.0, 0, 1.0)), invalid_model);
+  d.schedule(ScenarioChange::rhs_scale(6.0, 0, 1.0));  // after time(): accepted
+  d.run(7.0, 0.0, quiet);
+  EXPECT_EQ(d.time(), 7.0);
+}
+
 TEST(DriverValidation, IncompatibleConstraintsNameThePairAndTheWayOut) {
   // Without the edge x11 - x21 row task1 couples two non-neighbours.
   const auto p = etopt_test::example1_problem(0.04);

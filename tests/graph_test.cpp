@@ -90,6 +90,9 @@ TEST(Graph, EdgesAreUndirectedSortedAndDeduplicated) {
   EXPECT_THROW(g.add_edge(0, 4), invalid_model);
   EXPECT_THROW(g.add_edge(-1, 0), invalid_model);
   EXPECT_THROW(Graph(-1), invalid_model);
+  EXPECT_THROW(g.neighbours(4), invalid_model);
+  EXPECT_THROW(g.neighbours(-1), invalid_model);
+  EXPECT_THROW(g.has_edge(5, 0), invalid_model);
 }
 
 TEST(Graph, DiametersOfClassicGraphs) {

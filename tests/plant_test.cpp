@@ -25,6 +25,8 @@ TEST(Plant, ModelsReportTheirConceptValues) {
   EXPECT_EQ(lp.linear()->true_a, -1.5);
   EXPECT_THROW(LinearPlant(-1.0, 0.0), etopt::invalid_model);
   EXPECT_THROW(LinearPlant(NAN, 1.0), etopt::invalid_model);
+  EXPECT_THROW(LinearPlant(-1.0, 1.0, 0.0, 0.0, -3.0), etopt::invalid_model);  // |Db| <= -3?
+  EXPECT_THROW(LinearPlant(-1.0, 1.0, 0.0, 0.0, INFINITY), etopt::invalid_model);
   const FunctionPlant fp([](double x, double) { return x; }, 1.0,
                          [](double x, double u, double) { return x + u; });
   EXPECT_TRUE(std::isnan(fp.lipschitz()));
@@ -46,6 +48,12 @@ TEST(Plant, FunctionPlantEvaluatesItsCallables) {
   EXPECT_EQ(fp.rho_b(), 0.5);
   EXPECT_THROW(FunctionPlant([](double x, double) { return x; }, NAN,
                              [](double, double, double) { return 0.0; }),
+               etopt::invalid_model);
+  EXPECT_THROW(FunctionPlant([](double x, double) { return x; }, 1.0,
+                             [](double, double, double) { return 0.0; }, -1.0),
+               etopt::invalid_model);
+  EXPECT_THROW(FunctionPlant([](double x, double) { return x; }, 1.0,
+                             [](double, double, double) { return 0.0; }, NAN, -0.5),
                etopt::invalid_model);
 }
 

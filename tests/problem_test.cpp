@@ -418,4 +418,27 @@ TEST(ProblemBounds, AdmissibleGammaAndKappaAtHandComputedPoints) {
   EXPECT_NEAR(etopt::admissible_kappa(100.0, 100.0), 0.5, 1e-15);
 }
 
+TEST(ProblemValidation, OptionsAndIndicesAreChecked) {
+  auto with = [](ProblemOptions o) {
+    return invalid_model_message([&] {
+      std::vector<Cost> costs = {Cost::quadratic(1.0), Cost::quadratic(2.0)};
+      SparseMatrix C(1, 2);
+      C.insert(0, 0) = 1, C.insert(0, 1) = 1;
+      Problem(costs, C, Eigen::VectorXd::Ones(1), o);
+    });
+  };
+  for (const double tol : {-1.0, 0.0, std::nan("")}) {
+    ProblemOptions o;
+    o.feasibility_tol = tol;
+    EXPECT_TRUE(contains(with(o), "feasibility_tol")) << tol;
+  }
+  ProblemOptions o;
+  o.curvature_sample_lo = 5.0, o.curvature_sample_hi = -5.0;
+  EXPECT_TRUE(contains(with(o), "curvature_sample = [5, -5]: expected finite lo < hi"));
+  const Problem p = example1_problem();
+  EXPECT_TRUE(
+      contains(invalid_model_message([&] { p.cost(9); }), "cost(9): index out of range [0, 4)"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { p.cost(-1); }), "cost(-1)"));
+}
+
 }  // namespace

@@ -188,7 +188,7 @@ class Driver {
         virt_(static_cast<std::size_t>(problem_.m())),
         queue_(static_cast<std::size_t>(problem_.n() + problem_.m())) {
     const Index n = problem_.n(), m = problem_.m();
-    flatten(AugmentedGraph(graph_, problem_.C()));
+    if (n < 1) throw invalid_model("driver: the problem has no agent; expected n >= 1");
     if (static_cast<Index>(agents_.size()) != n)
       throw invalid_model("driver: " + std::to_string(agents_.size()) +
                           " agents given, expected n = " + std::to_string(n) + " (one per cost)");
@@ -196,15 +196,13 @@ class Driver {
       throw invalid_model("driver: n = " + std::to_string(n) + " agents, at most 2^32 - 1");
     if (graph_.size() != n)
       throw invalid_model("driver: graph has " + std::to_string(graph_.size()) +
-                          " nodes, expected n = " + std::to_string(n));
+                          " nodes, expected n = " + std::to_string(n) + " (one per cost)");
+    check_options();
+    flatten(AugmentedGraph(graph_, problem_.C()));
     if (!graph_.connected())
       throw invalid_model(
           "communication graph is not connected; the algorithm needs a connected graph");
-    if (options_.threads < 1)
-      throw invalid_model("threads = " + std::to_string(options_.threads) + " must be >= 1");
     pool_ = std::make_unique<detail::ThreadPool>(options_.threads);
-    if (!(options_.event_tol > 0 && std::isfinite(options_.event_tol)))
-      throw invalid_model("event_tol = " + num(options_.event_tol) + " must be finite and > 0");
     if (trigger_.uses_threshold_family() &&
         static_cast<Index>(trigger_.params().gamma.size()) != n + m)
       throw invalid_model("trigger has " + std::to_string(trigger_.params().gamma.size()) +
@@ -285,11 +283,33 @@ class Driver {
   }
 
   /// Adds a timed change; changes run in time order (stable for equal times).
+  /// Checked here: a finite time > 0 and > time() (a change in the past cannot be applied),
+  /// the constraint or agent indices, a cost for a cost change.
   void schedule(ScenarioChange change) {
     if (!std::isfinite(change.at) || change.at <= 0.0)
       throw invalid_model("scenario change at t = " + num(change.at) +
                           " must be at a finite time > 0");
     if (change.label.empty()) change.label = "scenario change at t = " + num(change.at);
+    if (started_ && change.at <= t_)
+      throw invalid_model(change.label + ": at t = " + num(change.at) +
+                          ", not after the driver's time " + num(t_) +
+                          "; expected a change after time()");
+    using Kind = ScenarioChange::Kind;
+    if ((change.kind == Kind::rhs_value || change.kind == Kind::rhs_scale) &&
+        (change.index < 0 || change.index >= m()))
+      throw invalid_model(change.label + ": constraint index " + std::to_string(change.index) +
+                          " out of range (m = " + std::to_string(m()) + ")");
+    if (change.kind == Kind::cost) {
+      if (change.index < 0 || change.index >= n())
+        throw invalid_model(change.label + ": agent index " + std::to_string(change.index) +
+                            " out of range (n = " + std::to_string(n()) + ")");
+      if (!change.cost) throw invalid_model(change.label + ": a cost change without a cost");
+    }
+    if (change.kind == Kind::disconnect)
+      for (Index i : change.agents)
+        if (i < 0 || i >= n())
+          throw invalid_model(change.label + ": agent index " + std::to_string(i) +
+                              " out of range (n = " + std::to_string(n()) + ")");
     auto pos = std::upper_bound(scenario_.begin() + static_cast<std::ptrdiff_t>(next_scenario_),
                                 scenario_.end(), change.at,
                                 [](double t, const ScenarioChange& c) { return t < c.at; });
@@ -358,17 +378,22 @@ class Driver {
   const std::vector<std::string>& warnings() const noexcept { return warnings_; }
   double gamma_bound() const noexcept { return gamma_bound_; }
   double kappa_bound() const noexcept { return kappa_bound_; }
-  const AgentType& agent(Index i) const { return agents_[static_cast<std::size_t>(i)]; }
+  // Indices are checked (invalid_model names the call, the index and the range).
+  const AgentType& agent(Index i) const { return agents_[checked(i, n(), "agent")]; }
   const VirtualAgent<double>& virtual_agent(Index l) const {
-    return virt_[static_cast<std::size_t>(l)];
+    return virt_[checked(l, m(), "virtual_agent")];
   }
-  bool agent_active(Index i) const { return agent_active_[static_cast<std::size_t>(i)] != 0; }
-  bool constraint_active(Index l) const { return row_active_[static_cast<std::size_t>(l)] != 0; }
+  bool agent_active(Index i) const { return agent_active_[checked(i, n(), "agent_active")] != 0; }
+  bool constraint_active(Index l) const {
+    return row_active_[checked(l, m(), "constraint_active")] != 0;
+  }
   /// Broadcast count of agent a (real a < n, virtual n + l).
   std::size_t broadcasts(Index a) const {
+    checked(a, n() + m(), "broadcasts");
     return a < n() ? agent(a).broadcasts() : virtual_agent(a - n()).broadcasts();
   }
   double min_interval(Index a) const {
+    checked(a, n() + m(), "min_interval");
     return a < n() ? agent(a).min_interval() : virtual_agent(a - n()).min_interval();
   }
   std::size_t broadcasts_total() const {
@@ -395,11 +420,72 @@ class Driver {
   /// Agent i's plant kinks logged since its physical layer was last advanced (a batch or a
   /// catch-up works them off); at most DriverOptions::agent_kink_budget.
   std::size_t pending_kinks(Index i) const {
-    const auto& h = hot_[static_cast<std::size_t>(i)];
+    const auto& h = hot_[checked(i, n(), "pending_kinks")];
     return h.per.kink_epoch == kink_epoch_ ? h.kinks : 0;
   }
-  /// Agent i at time t >= every earlier query (advances its physical layer).
+  /// Agent i at the driver's time(): after run(t_end), at t_end; t must be time() (the state
+  /// at other times is read during run(), by an observer's on_sample or on_scenario, since
+  /// the run keeps no history and a plant cannot be stepped back).
   AgentSample sample(Index i, double t) {
+    checked(i, n(), "sample");
+    check_now(t, "sample");
+    return sample_at(i, t);
+  }
+  AgentSample sample(Index i) { return sample(i, t_); }
+  /// Multiplier l at time(), as sample().
+  double mu(Index l, double t) const {
+    checked(l, m(), "mu");
+    check_now(t, "mu");
+    return mu_at(l, t);
+  }
+  double mu_tilde(Index l) const {
+    checked(l, m(), "mu_tilde");
+    if (trigger_.rule() == TriggerRule::continuous && started_)
+      return cz_[static_cast<std::size_t>(n() + l)];
+    return virtual_agent(l).tilde();
+  }
+
+ private:
+  bool is_active(Index i) const noexcept { return agent_active_[static_cast<std::size_t>(i)] != 0; }
+  std::size_t checked(Index a, Index size, const char* call) const {
+    if (a < 0 || a >= size)
+      throw invalid_model(std::string("driver: ") + call + "(" + std::to_string(a) +
+                          "): index out of range [0, " + std::to_string(size) + ")");
+    return static_cast<std::size_t>(a);
+  }
+  void check_now(double t, const char* call) const {
+    if (t != t_)
+      throw invalid_model(std::string("driver: ") + call + " at t = " + num(t) +
+                          ", expected the driver's time() = " + num(t_) +
+                          " (states at other times are read during run(), by the observer)");
+  }
+  void check_options() const {
+    const auto& o = options_;
+    const auto& is = o.integrator;
+    auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+    if (o.threads < 1)
+      throw invalid_model("threads = " + std::to_string(o.threads) + " must be >= 1");
+    if (!positive(o.event_tol))
+      throw invalid_model("event_tol = " + num(o.event_tol) + " must be finite and > 0");
+    if (!positive(is.rel_tol) || !positive(is.abs_tol))
+      throw invalid_model("integrator: rel_tol = " + num(is.rel_tol) +
+                          ", abs_tol = " + num(is.abs_tol) + ": both must be finite and > 0");
+    if (!(std::isfinite(is.max_dt) && is.max_dt >= 0))
+      throw invalid_model("integrator: max_dt = " + num(is.max_dt) +
+                          " must be finite and >= 0 (0: no limit)");
+    if (!(is.state_bound > 0))
+      throw invalid_model("integrator: state_bound = " + num(is.state_bound) +
+                          " must be > 0 (infinity: none)");
+    if (!(std::isfinite(o.state_bound) && o.state_bound >= 0))
+      throw invalid_model("state_bound = " + num(o.state_bound) +
+                          " must be finite and >= 0 (0: automatic)");
+    if (std::isnan(o.max_broadcast_rate))
+      throw invalid_model("max_broadcast_rate = nan; expected a number (0: automatic, < 0: none)");
+  }
+
+  /// Agent i at time t, unchecked: the observer's view during run() (t >= every earlier query;
+  /// advances its physical layer).
+  AgentSample sample_at(Index i, double t) {
     auto& a = agents_[static_cast<std::size_t>(i)];
     AgentSample s{};
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -431,22 +517,19 @@ class Driver {
     }
     return s;
   }
-  double mu(Index l, double t) const {
+  double mu_at(Index l, double t) const {
     if (trigger_.rule() == TriggerRule::continuous && started_)
       return cz_[static_cast<std::size_t>(n() + l)];
-    return virtual_agent(l).mu(t);
+    return virt_[static_cast<std::size_t>(l)].mu(t);
   }
-  double mu_tilde(Index l) const {
-    if (trigger_.rule() == TriggerRule::continuous && started_)
-      return cz_[static_cast<std::size_t>(n() + l)];
-    return virtual_agent(l).tilde();
-  }
+
+ public:
   /// The KKT optimum of the problem in force; disconnected agents at their frozen y.
   const KktSolution& optimum() {
     if (!optimum_) {
       Eigen::VectorXd fixed = Eigen::VectorXd::Zero(n());
       for (Index i = 0; i < n(); ++i)
-        if (!agent_active(i)) fixed[i] = current_y(i);
+        if (!is_active(i)) fixed[i] = current_y(i);
       optimum_ = problem_.optimum(fixed);
     }
     return *optimum_;
@@ -460,8 +543,12 @@ class Driver {
     double time() const override { return t; }
     Index n() const override { return driver.n(); }
     Index m() const override { return driver.m(); }
-    AgentSample agent(Index i) override { return driver.sample(i, t); }
-    double mu(Index l) const override { return driver.mu(l, t); }
+    AgentSample agent(Index i) override {
+      return driver.sample_at(static_cast<Index>(driver.checked(i, driver.n(), "view.agent")), t);
+    }
+    double mu(Index l) const override {
+      return driver.mu_at(static_cast<Index>(driver.checked(l, driver.m(), "view.mu")), t);
+    }
     double mu_tilde(Index l) const override { return driver.mu_tilde(l); }
     bool agent_active(Index i) const override { return driver.agent_active(i); }
   };
@@ -634,7 +721,7 @@ class Driver {
       const auto& C = problem_.C();
       for (std::size_t l = 0; l < mm; ++l)
         for (SparseMatrix::InnerIterator it(C, static_cast<Index>(l)); it; ++it)
-          if (it.value() != 0.0 && agent_active(it.col()))
+          if (it.value() != 0.0 && is_active(it.col()))
             f(l, static_cast<std::size_t>(it.col()), it.value());
     };
     // Counts by id first, then the offsets by slot (Topology).
@@ -683,7 +770,7 @@ class Driver {
     k.b = c.is_quadratic() ? c.as_quadratic().b() : 0.0;
   }
   double compute_g(Index i) const {
-    if (!agent_active(i)) return 0.0;
+    if (!is_active(i)) return 0.0;
     const auto& a = agents_[static_cast<std::size_t>(i)];
     double g = -grad(i, a.tilde());
     for (const auto& e : cols(i)) {
@@ -1199,7 +1286,7 @@ class Driver {
     // centralized: A tau^2 >= h with e = tau (g, r) since everybody broadcast at t.
     double g2 = 0.0, r2 = 0.0;
     for (Index i = 0; i < nn; ++i)
-      if (agent_active(i))
+      if (is_active(i))
         g2 += agents_[static_cast<std::size_t>(i)].rate() *
               agents_[static_cast<std::size_t>(i)].rate();
     for (Index l = 0; l < mm; ++l)
@@ -1446,7 +1533,7 @@ class Driver {
         sync_active();
         rebuild_structure();
         for (Index i = 0; i < nn; ++i)
-          if (!agent_active(i)) kinks_ += set_rate(i, T, 0.0);
+          if (!is_active(i)) kinks_ += set_rate(i, T, 0.0);
         break;
       }
     }
@@ -1515,7 +1602,7 @@ class Driver {
     for (Index i = 0; i < nn; ++i) {
       const auto ii = static_cast<std::size_t>(i);
       double g = 0.0;
-      if (agent_active(i)) {
+      if (is_active(i)) {
         g = -problem_.grad(i, z[ii]);
         for (const auto& e : cols(i)) {
           const auto l = static_cast<std::size_t>(e.index);

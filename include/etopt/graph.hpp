@@ -50,6 +50,9 @@ class Graph {
   Index size() const noexcept { return n_; }
   Index num_edges() const noexcept { return edges_; }
   const std::vector<Index>& neighbours(Index i) const {
+    if (i < 0 || i >= n_)
+      throw invalid_model("graph: neighbours(" + std::to_string(i) + "): node out of range [0, " +
+                          std::to_string(n_) + ")");
     return adjacency_[static_cast<std::size_t>(i)];
   }
   bool has_edge(Index i, Index j) const {
@@ -153,6 +156,9 @@ class AugmentedGraph {
   Index num_virtual() const noexcept { return m_; }
   bool is_virtual(Index a) const noexcept { return a >= n_; }
   const std::vector<Index>& neighbours(Index a) const {
+    if (a < 0 || a >= n_ + m_)
+      throw invalid_model("augmented graph: neighbours(" + std::to_string(a) +
+                          "): node out of range [0, " + std::to_string(n_ + m_) + ")");
     return adjacency_[static_cast<std::size_t>(a)];
   }
 

@@ -46,6 +46,9 @@ class LinearPlant {
     if (!(std::isfinite(a) && std::isfinite(b) && std::isfinite(da) && std::isfinite(db)))
       throw invalid_model("linear plant has a non-finite coefficient");
     if (b == 0.0) throw invalid_model("plant gain b = 0, expected a nonzero input gain");
+    if (!(std::isnan(rho_b) || (std::isfinite(rho_b) && rho_b >= 0.0)))
+      throw invalid_model("plant bound rho_b = " + std::to_string(rho_b) +
+                          ", expected |Db| <= rho_b with rho_b >= 0 (NaN: |db|)");
   }
   double nominal(double x, double /*t*/) const noexcept { return a_ * x; }
   /// p(y + e) - p(y) = a e.
@@ -89,6 +92,11 @@ class FunctionPlant {
     if (!std::isfinite(gain) || gain == 0.0)
       throw invalid_model("plant gain b = " + std::to_string(gain) +
                           ", expected a finite nonzero input gain");
+    for (const auto& [what, v] : {std::pair<const char*, double>{"lipschitz", lipschitz},
+                                  std::pair<const char*, double>{"rho_b", rho_b}})
+      if (!(std::isnan(v) || (std::isfinite(v) && v >= 0.0)))
+        throw invalid_model(std::string("plant bound ") + what + " = " + std::to_string(v) +
+                            ", expected a number >= 0 (NaN: unknown)");
   }
   double nominal(double x, double t) const { return nominal_(x, t); }
   /// p(y + e) - p(y): the increment callable if one is set, else the nominal one twice (the

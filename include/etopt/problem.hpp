@@ -79,8 +79,17 @@ class Problem {
     if (raw_d_.size() != raw_C_.rows())
       throw invalid_model("d has size " + std::to_string(raw_d_.size()) + ", expected m = " +
                           std::to_string(raw_C_.rows()) + " (one per row of C)");
+    if (n < 1) throw invalid_model("the problem has no agent (no cost); expected n >= 1");
     if (!(std::isfinite(options_.cost_scale) && options_.cost_scale > 0.0))
       throw invalid_model("cost_scale = " + num(options_.cost_scale) + " must be finite and > 0");
+    if (!(std::isfinite(options_.feasibility_tol) && options_.feasibility_tol > 0.0))
+      throw invalid_model("feasibility_tol = " + num(options_.feasibility_tol) +
+                          " must be finite and > 0");
+    if (!(std::isfinite(options_.curvature_sample_lo) &&
+          std::isfinite(options_.curvature_sample_hi) &&
+          options_.curvature_sample_lo < options_.curvature_sample_hi))
+      throw invalid_model("curvature_sample = [" + num(options_.curvature_sample_lo) + ", " +
+                          num(options_.curvature_sample_hi) + "]: expected finite lo < hi");
     if (agent_names_.empty()) {
       agent_names_.reserve(static_cast<std::size_t>(n));
       for (Index i = 0; i < n; ++i)
@@ -145,7 +154,12 @@ class Problem {
   double M_hi() const noexcept { return M_hi_; }
   double cost_scale() const noexcept { return options_.cost_scale; }
   const ProblemOptions& options() const noexcept { return options_; }
-  const Cost& cost(Index i) const { return costs_[static_cast<std::size_t>(i)]; }
+  const Cost& cost(Index i) const {
+    if (i < 0 || i >= n())
+      throw invalid_model("problem: cost(" + std::to_string(i) + "): index out of range [0, " +
+                          std::to_string(n()) + ")");
+    return costs_[static_cast<std::size_t>(i)];
+  }
   /// s f_i'(z), the gradient entering g_i [decentral.dynamic].
   double grad(Index i, double z) const {
     return options_.cost_scale * costs_[static_cast<std::size_t>(i)].grad(z);
