@@ -181,6 +181,12 @@ TEST(DriverPhysical, ObserverConditionIsWarnedForExactlyTheAgentsThatFailIt) {
   for (const auto& w : r.warnings)
     if (w.rfind("observer: ", 0) == 0) flagged.push_back(w.substr(10, 3));
   EXPECT_EQ(flagged, (std::vector<std::string>{"x12", "x21", "x22"}));
+  // With the physical layer off no observer runs: no such warning.
+  etopt::DriverOptions off;
+  off.physical = false;
+  auto d = example1_driver(off, 1, 0.01);
+  for (const auto& w : d.warnings())
+    EXPECT_EQ(w.find("observer"), std::string::npos) << w;
 }
 
 /// n agents on a path with the rows x_i + x_{i+1} = 1, f_i(z) = a(i) z^2, plant(i), x_i(0) =

@@ -79,6 +79,10 @@ TEST(DriverValidation, SizeConnectivityAndOptionErrors) {
   etopt::NullObserver quiet;
   d.run(1.0, 0.0, quiet);
   EXPECT_THROW(d.run(1.0, 0.0, quiet), invalid_model);  // t_end must exceed the current time
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.run(2.0, NAN, quiet); }), "output_dt = nan"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.run(2.0, 1e-300, quiet); }),
+                       "more than 2^53 samples"));
+  EXPECT_EQ(d.time(), 1.0) << "refused before anything ran";
 }
 
 TEST(DriverValidation, OptionsGraphSizeAndEmptyProblem) {

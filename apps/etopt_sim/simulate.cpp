@@ -888,8 +888,10 @@ void run(const Spec& spec, const RunOptions& options) {
       write_json_file(summary_path, j);
     } catch (const std::exception& e) {
       // A full disk may not take even the summary: say so; the CSVs are still .part and
-      // summary.json (if any) still says "running".
-      std::fprintf(stderr, "etopt_sim: error: %s; %s is incomplete\n", e.what(), dir.c_str());
+      // summary.json (if any) still says "running". (A folder that could not be prepared
+      // holds nothing of this run: the error itself says why.)
+      if (prepared)
+        std::fprintf(stderr, "etopt_sim: error: %s; %s is incomplete\n", e.what(), dir.c_str());
     }
   };
   auto fail = [&](const std::string& reason, int exit_code, const etopt::numerical_failure* nf) {

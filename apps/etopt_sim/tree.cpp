@@ -272,7 +272,20 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
   }
   if (!pick) return "";
   const std::size_t limit = std::max<std::size_t>(2, std::max(word.size(), pick->size()) / 3);
-  if (best == 0 || best > limit) return "";
+  if (best == 0) return "";
+  if (best > limit) {
+    // Far in letters but an abbreviation or a longer form of one ('epsilon' for 'eps').
+    pick = nullptr;
+    for (const auto& c : candidates) {
+      const std::string& shorter = c.size() < word.size() ? c : word;
+      const std::string& longer = c.size() < word.size() ? word : c;
+      if (shorter.size() >= 2 && longer.compare(0, shorter.size(), shorter) == 0) {
+        if (pick) return "";  // two of them: no guess
+        pick = &c;
+      }
+    }
+    if (!pick) return "";
+  }
   return " (did you mean '" + *pick + "'?)";
 }
 

@@ -231,8 +231,9 @@ class Driver {
     check_trigger_admissible();
     // One warning per failing agent for the first kListedObserverWarnings of them, then one
     // that counts the rest (10^5 agents must not produce 10^5 warnings, nor megabytes of them).
+    // (Not with the physical layer off: no observer runs.)
     Index failing = 0;
-    for (Index i = 0; i < n; ++i) {
+    for (Index i = 0; options_.physical && i < n; ++i) {
       const auto& a = agents_[static_cast<std::size_t>(i)];
       const double L = a.plant().lipschitz(), rb = a.plant().rho_b();
       if (!std::isnan(L)) {
@@ -322,6 +323,11 @@ class Driver {
     if (!(std::isfinite(t_end) && t_end > t_))
       throw invalid_model("t_end = " + num(t_end) + " must be finite and > the current time " +
                           num(t_));
+    if (std::isnan(output_dt))
+      throw invalid_model("output_dt = nan: expected a number (<= 0: no samples)");
+    if (output_dt > 0 && !((t_end - t_) / output_dt < 9007199254740992.0))
+      throw invalid_model("output_dt = " + num(output_dt) + " from t = " + num(t_) + " to " +
+                          num(t_end) + " would be more than 2^53 samples");
     horizon_ = t_end;
     if (!started_)
       for (const auto& w : warnings_)

@@ -485,6 +485,11 @@ TEST(OutputIntegrity, OutputFolderCannotBeCreated) {
   const Result r = run({ex1, "--out", (dir / "a_file" / "out").string(), "-q"}, dir);
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_TRUE(contains(r.err, "cannot create the output folder")) << r.err;
+  // One message: nothing of the run was written, so nothing is "incomplete".
+  const Result f = run({ex1, "--out", (dir / "a_file").string(), "-q"}, dir);
+  EXPECT_EQ(f.code, 1) << f.err;
+  EXPECT_EQ(f.err, "etopt_sim: output error: cannot create the output folder '" +
+                       (dir / "a_file").string() + "': Not a directory\n");
   const Result r2 = run({ex1, "--out", "/proc/etopt_sim_test_out", "-q"}, dir);
   EXPECT_EQ(r2.code, 1) << r2.err;
   EXPECT_TRUE(contains(r2.err, "cannot create the output folder")) << r2.err;

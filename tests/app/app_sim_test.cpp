@@ -558,6 +558,10 @@ TEST(Overrides, MisspeltPathIsAnInputErrorWithASuggestion) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--set simulation.t_edn=3"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("did you mean 't_end'"), std::string::npos) << r.err;
+  // A longer form of a key (or an abbreviation) is suggested too, when only one key fits.
+  const Result e = run({ex1, "--validate", "--set", "network.defaults.observer.epsilon=0.01"}, dir);
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("unknown key 'epsilon' (did you mean 'eps'?)"), std::string::npos) << e.err;
   const Result r2 = run({ex1, "--validate", "--set", "simulation.t_end"}, dir);
   EXPECT_EQ(r2.code, 2);
   EXPECT_NE(r2.err.find("key.path=value"), std::string::npos) << r2.err;
