@@ -173,7 +173,9 @@ class EvalMonitor {
         os << "eps = " << eps_ << " too small for the tolerances (rel_tol = " << rel_tol_
            << ", abs_tol = " << abs_tol_ << ")";
         if (max_dt_ > 0) os << " or max_dt = " << max_dt_;
-        os << ", or a stiff plant (the explicit stepper needs steps of about eps)";
+        os << ", or a stiff plant (the explicit stepper needs steps of about eps), or a plant or "
+              "disturbance expression that is singular or jumps near t = "
+           << max_t_;
       }
       throw etopt::numerical_failure(os.str(), who_, max_t_);
     }

@@ -23,6 +23,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <regex>
 #include <sstream>
@@ -550,6 +551,23 @@ TEST(Overrides, GammaMapIsShownByValidate) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(std::regex_search(r.out, std::regex("\\n +x11 +0\\.0125\\n"))) << r.out;
   EXPECT_NE(r.out.find("r_min = 0.005 for every agent"), std::string::npos) << r.out;
+}
+
+TEST(Input, AFileInUtf16IsNamedAsSuch) {
+  const auto dir = scratch();
+  const fs::path cfg = dir / "config.yaml";
+  {
+    // "simulation: {t_end: 1}" in UTF-16LE with its byte-order mark (what some editors save).
+    std::ofstream f(cfg, std::ios::binary);
+    f << '\xff' << '\xfe';
+    for (const char c : std::string("simulation: {t_end: 1}\n"))
+      f << c << '\0';
+  }
+  const Result r = run({cfg.string(), "--validate"}, dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "etopt_sim: " + cfg.string() +
+                       ":1:1: the file is UTF-16 (its byte-order mark); expected UTF-8 text (save "
+                       "it as UTF-8)\n");
 }
 
 TEST(Overrides, MisspeltPathIsAnInputErrorWithASuggestion) {
