@@ -173,6 +173,35 @@ class EtoptPlotTest(unittest.TestCase):
         finals = [float(l.split()[1]) for l in lines]
         self.assertEqual(finals, sorted(finals))   # the distance grows with eps
 
+    def test_sweep_of_an_auto_gamma_reads_the_value_in_force(self):
+        folders = []
+        for k, gamma in enumerate((0.02, 0.01)):
+            folder = os.path.join(self.dir, 'auto%d' % k)
+            fabricate(folder)
+            path = os.path.join(folder, 'summary.json')
+            with open(path) as handle:
+                summary = json.load(handle)
+            summary['config'].setdefault('simulation', {})['trigger'] = {'gamma': 'auto'}
+            summary['gamma'] = {name: gamma for name in list(AGENTS) + CONSTRAINTS}
+            with open(path, 'w') as handle:
+                json.dump(summary, handle)
+            folders.append(folder)
+        out = os.path.join(self.dir, 'sweep')
+        result = self.check(run_plot('--sweep', '--sweep-key', 'simulation.trigger.gamma',
+                                     '--out', out, *folders))
+        lines = [l for l in result.stdout.splitlines() if l[:1].isdigit()]
+        self.assertEqual([float(l.split()[0]) for l in lines], [0.01, 0.02])
+        # Values that differ by agent are no single sweep value: --values is asked for.
+        with open(os.path.join(folders[0], 'summary.json')) as handle:
+            summary = json.load(handle)
+        summary['gamma']['x11'] = 0.5
+        with open(os.path.join(folders[0], 'summary.json'), 'w') as handle:
+            json.dump(summary, handle)
+        result = run_plot('--sweep', '--sweep-key', 'simulation.trigger.gamma', '--out', out,
+                          *folders)
+        self.assertNotEqual(result.returncode, 0)
+        self.assertIn('--values', result.stderr)
+
     def test_sweep_from_values(self):
         folders = []
         for k, eps in enumerate((0.002, 0.02)):
