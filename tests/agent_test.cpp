@@ -88,6 +88,10 @@ TEST(Agent, StartsAsAlgorithmOneSaysAndKeepsTheBroadcastLine) {
   EXPECT_EQ(a.last_broadcast(), 0.2);
   EXPECT_EQ(a.broadcasts(), 1u);
   EXPECT_EQ(a.rate(), -1.5);
+  // A kink before the line's last change (the broadcast at 0.2) is refused, and changes nothing.
+  EXPECT_THROW(a.set_rate(0.1, 2.0), etopt::invalid_model);
+  EXPECT_EQ(a.rate(), -1.5);
+  EXPECT_DOUBLE_EQ(a.y(0.3), 0.1 - 0.15);
   // Without the physical layer the "plant" is the line itself.
   const auto& s = a.advance_to(1.0);
   EXPECT_DOUBLE_EQ(s[0], a.y(1.0));

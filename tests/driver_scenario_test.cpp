@@ -291,6 +291,50 @@ TEST(DriverWarnings, ThePapersGammaBoundIsNotSufficientForStiffCosts) {
     EXPECT_NEAR(ok.sample(i, 20.0).y, etopt_test::example1_optimum()[i], 1e-4);
 }
 
+// ---- rates for an Agent on its own -------------------------------------------------------------
+
+TEST(ProblemRates, AreTheDriversRatesForItsBroadcastValues) {
+  // After a run, every agent's and constraint's rate in force is g(y~, mu~) of the broadcast
+  // values in force; Problem::primal_rates / dual_rates give the same from those values, and
+  // agree with the formula written densely here (ALGORITHM.md 3).
+  for (const bool augmented : {true, false}) {
+    const auto r = etopt_test::random_instance(41);
+    const Index N = r.n + r.m;
+    const auto tp = etopt_test::heterogeneous(5, N, etopt::admissible_gamma(r.M_lo(), r.M_hi()));
+    DriverOptions o = etopt_test::optimisation_only();
+    o.lagrangian = augmented ? etopt::Lagrangian::augmented : etopt::Lagrangian::regular;
+    Driver<LinearPlant> d(r.problem(), r.graph, Trigger<double>(tp, N),
+                          etopt_test::plain_agents(r.x0), o);
+    etopt::NullObserver quiet;
+    d.run(0.7, 0.0, quiet);
+    Eigen::VectorXd yt(r.n), mt(r.m);
+    for (Index i = 0; i < r.n; ++i)
+      yt[i] = d.agent(i).tilde();
+    for (Index l = 0; l < r.m; ++l)
+      mt[l] = d.mu_tilde(l);
+    const auto& p = d.problem();
+    const Eigen::VectorXd g = p.primal_rates(yt, mt, augmented), h = p.dual_rates(yt);
+    const Eigen::MatrixXd Cn(p.C());
+    const Eigen::VectorXd res = Cn * yt - p.d();
+    for (Index i = 0; i < r.n; ++i) {
+      double dense = -2.0 * r.a[static_cast<std::size_t>(i)] * yt[i] -
+                     r.b[static_cast<std::size_t>(i)] - Cn.col(i).dot(mt);
+      if (augmented) dense -= Cn.col(i).dot(res);
+      EXPECT_NEAR(g[i], d.agent(i).rate(), 1e-12 * (1.0 + std::abs(g[i]))) << i;
+      EXPECT_NEAR(g[i], dense, 1e-12 * (1.0 + std::abs(dense))) << i;
+    }
+    for (Index l = 0; l < r.m; ++l) {
+      EXPECT_NEAR(h[l], d.virtual_agent(l).rate(), 1e-12 * (1.0 + std::abs(h[l]))) << l;
+      EXPECT_NEAR(h[l], res[l], 1e-15) << l;
+    }
+  }
+  const auto p = etopt_test::example1_problem();
+  EXPECT_TRUE(contains(invalid_model_message([&] {
+                         p.primal_rates(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(4));
+                       }),
+                       "expected n = 4 and m = 4"));
+}
+
 // ---- sampling, continuation, Zeno ---------------------------------------------------------
 
 TEST(DriverSampling, SamplesOnTheGridIncludingTEndAndShowTheLastBroadcast) {

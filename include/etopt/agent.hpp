@@ -129,8 +129,13 @@ class Agent {
 
   /// dy/dt = g from t on. With the physical layer on, the kink of the plant's input at t is
   /// queued: the plant is advanced through its queued kinks lazily, by advance_to() (the
-  /// physical layer never feeds back into y, so deferring it is exact).
+  /// physical layer never feeds back into y, so deferring it is exact). Kinks come in time
+  /// order: t before the line's last change is refused (invalid_model).
   void set_rate(double t, double g) {
+    if (!(t >= line_.rate_since()))
+      throw invalid_model(name_ + ": set_rate at t = " + std::to_string(t) +
+                          ", before the last change of the rate at t = " +
+                          std::to_string(line_.rate_since()) + "; expected kinks in time order");
     line_.set_rate(t, g);
     if (physical_) {
       // Written in place: a braced temporary went through the stack (a failed store forwarding).

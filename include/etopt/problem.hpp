@@ -160,6 +160,36 @@ class Problem {
                           std::to_string(n()) + ")");
     return costs_[static_cast<std::size_t>(i)];
   }
+  /// The optimisation layer's right-hand sides for given broadcast values (ALGORITHM.md 3):
+  /// g_i = -s f_i'(y~_i) - sum_k c'_ki (C'_k y~ - d'_k) - sum_l c'_li mu~_l for every agent
+  /// (the middle sum only with `augmented`; 0 for a disconnected agent), on the normalised C',
+  /// d'. For an Agent used on its own (one per device, its own transport): its set_rate(t, g_i)
+  /// after every broadcast it hears; y~ needs only the entries of agents sharing a row with i
+  /// (the others may hold anything finite), mu~ those of i's rows.
+  Eigen::VectorXd primal_rates(const Eigen::VectorXd& y_tilde, const Eigen::VectorXd& mu_tilde,
+                               bool augmented = true) const {
+    if (y_tilde.size() != n() || mu_tilde.size() != m())
+      throw invalid_model("primal_rates: y~ has " + std::to_string(y_tilde.size()) +
+                          " entries and mu~ " + std::to_string(mu_tilde.size()) +
+                          ", expected n = " + std::to_string(n()) +
+                          " and m = " + std::to_string(m()));
+    Eigen::VectorXd row_terms = mu_tilde;
+    if (augmented) row_terms += dual_rates(y_tilde);
+    Eigen::VectorXd g = -(C_.transpose() * row_terms);
+    for (Index i = 0; i < n(); ++i)
+      g[i] = agent_active(i) ? g[i] - grad(i, y_tilde[i]) : 0.0;
+    return g;
+  }
+  /// dmu_l/dt = C'_l y~ - d'_l for every constraint (0 for a constraint that left).
+  Eigen::VectorXd dual_rates(const Eigen::VectorXd& y_tilde) const {
+    if (y_tilde.size() != n())
+      throw invalid_model("dual_rates: y~ has " + std::to_string(y_tilde.size()) +
+                          " entries, expected n = " + std::to_string(n()));
+    Eigen::VectorXd r = C_ * y_tilde - d_;
+    for (Index l = 0; l < m(); ++l)
+      if (!constraint_active(l)) r[l] = 0.0;
+    return r;
+  }
   /// s f_i'(z), the gradient entering g_i [decentral.dynamic].
   double grad(Index i, double z) const {
     return options_.cost_scale * costs_[static_cast<std::size_t>(i)].grad(z);
