@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -81,8 +82,34 @@ TEST(DriverValidation, SizeConnectivityAndOptionErrors) {
   EXPECT_THROW(d.run(1.0, 0.0, quiet), invalid_model);  // t_end must exceed the current time
   EXPECT_TRUE(contains(invalid_model_message([&] { d.run(2.0, NAN, quiet); }), "output_dt = nan"));
   EXPECT_TRUE(contains(invalid_model_message([&] { d.run(2.0, 1e-300, quiet); }),
-                       "more than 2^53 samples"));
+                       "more than 2^53 sample times"));
+  EXPECT_TRUE(contains(invalid_model_message([&] { d.run(2.0, INFINITY, quiet); }),
+                       "output_dt = inf: expected a finite number"));
   EXPECT_EQ(d.time(), 1.0) << "refused before anything ran";
+  // From inside run() the driver's own readers, schedule() and run() refuse (time() is not the
+  // instant being handled; the observer's view is).
+  struct Meddler : etopt::NullObserver {
+    Driver<LinearPlant>* d = nullptr;
+    std::vector<std::string> said;
+    void on_sample(double t, etopt::SampleView& v) {
+      if (t == 0.0) return;
+      for (auto f : std::vector<std::function<void()>>{
+               [&] { d->sample(0, t); }, [&] { d->mu(0, t); },
+               [&] { d->schedule(ScenarioChange::rhs_scale(t + 1.0, 0, 1.0)); },
+               [&] { d->run(t + 1.0, 0.0, *this); }})
+        said.push_back(invalid_model_message(f));
+      EXPECT_EQ(v.agent(0).y, v.agent(0).y);  // the view works
+    }
+  } meddler;
+  meddler.d = &d;
+  d.run(1.5, 0.5, meddler);
+  ASSERT_EQ(meddler.said.size(), 4u);
+  for (const auto& w : {"sample()", "mu()", "schedule()", "run()"})
+    EXPECT_TRUE(std::any_of(meddler.said.begin(), meddler.said.end(), [&](const std::string& m) {
+      return contains(m, std::string("driver: ") + w + " inside run()");
+    })) << w;
+  EXPECT_EQ(d.time(), 1.5);
+  d.schedule(ScenarioChange::rhs_scale(2.0, 0, 1.0));  // after the run: accepted again
 }
 
 TEST(DriverValidation, OptionsGraphSizeAndEmptyProblem) {
@@ -658,6 +685,33 @@ TEST(DriverScenario, DisconnectFreezesTheAgentAndTheOthersReachTheReducedOptimum
   const std::string msg = invalid_model_message([&] { e.run(2.0, 0.0, re); });
   EXPECT_TRUE(contains(msg, "the big outage")) << msg;
   EXPECT_TRUE(contains(msg, "disconnected")) << msg;
+}
+
+TEST(DriverScenario, ADisconnectionThatMakesTheRowsInconsistentKeepsTheirNames) {
+  // x1 + x2 = 1 and x1 + x2 + x3 = 2: without x3 the rows contradict each other.
+  std::vector<etopt::Cost> costs(3, etopt::Cost::quadratic(1.0));
+  etopt::SparseMatrix C(2, 3);
+  C.insert(0, 0) = 1, C.insert(0, 1) = 1;
+  C.insert(1, 0) = 1, C.insert(1, 1) = 1, C.insert(1, 2) = 1;
+  const etopt::Problem p(costs, C, Eigen::Vector2d(1.0, 2.0), {}, {"x1", "x2", "x3"},
+                         {"pair", "all"});
+  Driver<LinearPlant> d(p, etopt::Graph(3, {{0, 1}, {1, 2}, {0, 2}}), auto_trigger(p),
+                        etopt_test::plain_agents(Eigen::Vector3d::Zero()),
+                        etopt_test::optimisation_only());
+  auto change = ScenarioChange::disconnect(1.0, {2});
+  change.label = "x3 leaves";
+  d.schedule(change);
+  etopt::NullObserver quiet;
+  try {
+    d.run(2.0, 0.0, quiet);
+    ADD_FAILURE() << "no exception";
+  } catch (const etopt::inconsistent_constraints& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("x3 leaves: constraints are inconsistent: constraint ", 0), 0u) << what;
+    auto rows = e.rows();
+    std::sort(rows.begin(), rows.end());
+    EXPECT_EQ(rows, (std::vector<std::ptrdiff_t>{0, 1}));
+  }
 }
 
 }  // namespace

@@ -96,8 +96,9 @@ OutputEstimate estimate_outputs(const OutputShape& sh) {
   e.multiplier_rows = sh.m * e.samples;
   // Broadcasts: every agent and constraint at t = 0 and at each change instant, plus what
   // the rule implies (uniform gamma: exactly t_end / gamma each).
-  e.event_rows = (sh.n + sh.m) * sh.instants + sh.t_end * sh.threshold_rate;
-  if (sh.period > 0) e.event_rows += (sh.n + sh.m) * std::floor(sh.t_end / sh.period);
+  e.rate_event_rows = sh.t_end * sh.threshold_rate;
+  if (sh.period > 0) e.rate_event_rows += (sh.n + sh.m) * std::floor(sh.t_end / sh.period);
+  e.event_rows = (sh.n + sh.m) * sh.instants + e.rate_event_rows;
   e.events_lower_bound = sh.rule_unknown;
   const double id = sh.agent_id_length, name = sh.constraint_name_length;
   const double either = sh.n + sh.m > 0 ? (sh.n * id + sh.m * name) / (sh.n + sh.m) : id;
@@ -115,8 +116,15 @@ void check_output_size(const Spec& spec, const OutputEstimate& e,
   const std::string over =
       "the outputs would be " + e.describe() + ", above the limit of " + format_bytes(limit) + "; ";
   const auto& t = spec.sim.trigger;
-  if (e.event_bytes > e.trace_bytes + e.multiplier_bytes) {
-    // Most of it is events.csv: the broadcast rate, which output_dt and output.agents leave.
+  // Most of it is the broadcasts the rule's rate gives (events.csv, which output_dt and
+  // output.agents leave): name what sets the rate. (Not for the rules whose events are not
+  // estimated, nor where the broadcasts of t = 0 and of the changes are most of events.csv.)
+  const bool rate_rules = t.rule == etopt::TriggerRule::periodic ||
+                          t.rule == etopt::TriggerRule::decentralized ||
+                          t.rule == etopt::TriggerRule::mixed;
+  const double rate_bytes =
+      e.event_rows > 0 ? e.event_bytes * e.rate_event_rows / e.event_rows : 0.0;
+  if (rate_rules && rate_bytes > e.bytes - rate_bytes) {
     if (t.rule == etopt::TriggerRule::periodic)
       throw LimitError(t.period_loc.source ? t.period_loc : spec.sim.t_end_loc,
                        "simulation.trigger.period = " + num(t.period) +
@@ -141,6 +149,12 @@ void check_output_size(const Spec& spec, const OutputEstimate& e,
                            "raise gamma, shorten simulation.t_end, or pass --force to run anyway");
     }
   }
+  if (e.event_bytes - rate_bytes > e.bytes - (e.event_bytes - rate_bytes))
+    // Most of it is the broadcast of every agent and constraint at t = 0 and at each change.
+    throw LimitError(spec.scenario.empty() ? spec.sim.t_end_loc : spec.scenario.front().loc,
+                     "every agent and constraint broadcasts at t = 0 and at each of the " +
+                         std::to_string(spec.scenario.size()) + " timed change(s): " + over +
+                         "schedule fewer change instants, or pass --force to run anyway");
   throw LimitError(spec.sim.t_end_loc,
                    "simulation.t_end = " + num(spec.sim.t_end) +
                        " s with output_dt = " + num(spec.sim.output_dt) + " s: " + over +

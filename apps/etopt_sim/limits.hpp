@@ -32,6 +32,9 @@ struct OutputEstimate {
   double traced = 0;   ///< agents in traces.csv
   double trace_rows = 0, multiplier_rows = 0;
   double event_rows = 0;  ///< a lower bound for the absolute and centralized rules
+  /// Of event_rows: those of the rule's rate (t_end / gamma per agent and constraint under
+  /// decentralized / mixed, (n + m) t_end / period under periodic), not of t = 0 and changes.
+  double rate_event_rows = 0;
   bool events_lower_bound = false;
   double trace_bytes = 0, multiplier_bytes = 0, event_bytes = 0;
   double bytes = 0;  ///< all CSV files together

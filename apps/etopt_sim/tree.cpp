@@ -191,14 +191,18 @@ Node parse_yaml_document(const std::string& text, const std::string& path) {
   auto file = std::make_shared<const std::string>(path);
   // yaml-cpp would read UTF-16 as some of its bytes ('s', 'i', ...) and report nonsense.
   const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
-  const bool utf16 = text.size() >= 2 &&
+  const bool utf32 = text.size() >= 4 &&
+                     ((byte(0) == 0xFF && byte(1) == 0xFE && byte(2) == 0 && byte(3) == 0) ||
+                      (byte(0) == 0 && byte(1) == 0 && byte(2) == 0xFE && byte(3) == 0xFF));
+  const bool utf16 = !utf32 && text.size() >= 2 &&
                      ((byte(0) == 0xFF && byte(1) == 0xFE) || (byte(0) == 0xFE && byte(1) == 0xFF));
-  if (utf16 || text.find('\0') != std::string::npos) {
+  if (utf16 || utf32 || text.find('\0') != std::string::npos) {
     Loc at;
     at.source = file, at.line = 1, at.column = 1;
-    throw InputError(at, std::string(utf16 ? "the file is UTF-16 (its byte-order mark)"
-                                           : "the file holds NUL bytes (binary, or UTF-16/32)") +
-                             "; expected UTF-8 text (save it as UTF-8)");
+    const char* what = utf32   ? "the file is UTF-32 (its byte-order mark)"
+                       : utf16 ? "the file is UTF-16 (its byte-order mark)"
+                               : "the file holds NUL bytes (binary, or UTF-16/32)";
+    throw InputError(at, std::string(what) + "; expected UTF-8 text (save it as UTF-8)");
   }
   YAML::Node root;
   try {

@@ -132,10 +132,14 @@ class Agent {
   /// physical layer never feeds back into y, so deferring it is exact). Kinks come in time
   /// order: t before the line's last change is refused (invalid_model).
   void set_rate(double t, double g) {
-    if (!(t >= line_.rate_since()))
-      throw invalid_model(name_ + ": set_rate at t = " + std::to_string(t) +
-                          ", before the last change of the rate at t = " +
-                          std::to_string(line_.rate_since()) + "; expected kinks in time order");
+    if (!(t >= line_.rate_since())) {
+      std::ostringstream os;
+      os.precision(17);
+      os << name_ << ": set_rate at t = " << t
+         << ", before the last change of the rate at t = " << line_.rate_since()
+         << "; expected kinks in time order";
+      throw invalid_model(os.str());
+    }
     line_.set_rate(t, g);
     if (physical_) {
       // Written in place: a braced temporary went through the stack (a failed store forwarding).

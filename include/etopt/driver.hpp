@@ -287,6 +287,7 @@ class Driver {
   /// Checked here: a finite time > 0 and > time() (a change in the past cannot be applied),
   /// the constraint or agent indices, a cost for a cost change.
   void schedule(ScenarioChange change) {
+    not_running("schedule()");
     if (!std::isfinite(change.at) || change.at <= 0.0)
       throw invalid_model("scenario change at t = " + num(change.at) +
                           " must be at a finite time > 0");
@@ -320,14 +321,21 @@ class Driver {
   /// Runs from the current time to t_end, sampling every output_dt (<= 0: no samples).
   template <class Obs>
   void run(double t_end, double output_dt, Obs& obs) {
+    not_running("run()");
     if (!(std::isfinite(t_end) && t_end > t_))
       throw invalid_model("t_end = " + num(t_end) + " must be finite and > the current time " +
                           num(t_));
-    if (std::isnan(output_dt))
-      throw invalid_model("output_dt = nan: expected a number (<= 0: no samples)");
-    if (output_dt > 0 && !((t_end - t_) / output_dt < 9007199254740992.0))
-      throw invalid_model("output_dt = " + num(output_dt) + " from t = " + num(t_) + " to " +
-                          num(t_end) + " would be more than 2^53 samples");
+    if (!(output_dt <= 0 || std::isfinite(output_dt)))
+      throw invalid_model("output_dt = " + num(output_dt) +
+                          ": expected a finite number (<= 0: no samples)");
+    if (output_dt > 0 && !(t_end / output_dt < 9007199254740992.0))
+      throw invalid_model("output_dt = " + num(output_dt) + " up to t_end = " + num(t_end) +
+                          " would be more than 2^53 sample times");
+    running_ = true;
+    struct Running {
+      bool& flag;
+      ~Running() { flag = false; }
+    } const running{running_};
     horizon_ = t_end;
     if (!started_)
       for (const auto& w : warnings_)
@@ -433,6 +441,7 @@ class Driver {
   /// at other times is read during run(), by an observer's on_sample or on_scenario, since
   /// the run keeps no history and a plant cannot be stepped back).
   AgentSample sample(Index i, double t) {
+    not_running("sample()");
     checked(i, n(), "sample");
     check_now(t, "sample");
     return sample_at(i, t);
@@ -440,6 +449,7 @@ class Driver {
   AgentSample sample(Index i) { return sample(i, t_); }
   /// Multiplier l at time(), as sample().
   double mu(Index l, double t) const {
+    not_running("mu()");
     checked(l, m(), "mu");
     check_now(t, "mu");
     return mu_at(l, t);
@@ -458,6 +468,13 @@ class Driver {
       throw invalid_model(std::string("driver: ") + call + "(" + std::to_string(a) +
                           "): index out of range [0, " + std::to_string(size) + ")");
     return static_cast<std::size_t>(a);
+  }
+  void not_running(const char* call) const {
+    if (running_)
+      throw invalid_model(std::string("driver: ") + call +
+                          " inside run() (from an observer): during a run the state is read "
+                          "through the observer's SampleView, and changes are scheduled before "
+                          "it");
   }
   void check_now(double t, const char* call) const {
     if (t != t_)
@@ -1470,6 +1487,18 @@ class Driver {
     if (at_once) queue_.update_all(rescheduled_);
   }
 
+  /// In a catch block: the invalid_model being handled, its message after `label: `, of the
+  /// same type (inconsistent_constraints keeps its rows).
+  [[noreturn]] static void rethrow_labelled(const std::string& label) {
+    try {
+      throw;  // cppcheck-suppress rethrowNoCurrentException ; only called from catch blocks
+    } catch (const inconsistent_constraints& e) {
+      throw inconsistent_constraints(label + ": " + e.what(), e.rows());
+    } catch (const invalid_model& e) {
+      throw invalid_model(label + ": " + e.what());
+    }
+  }
+
   template <class Obs>
   void apply_change(double T, const ScenarioChange& c, Obs& obs) {
     const Index nn = n(), mm = m();
@@ -1484,8 +1513,8 @@ class Driver {
                              : c.value * problem_.raw_d()[c.index];
         try {
           problem_ = problem_.with_rhs(c.index, v, false);
-        } catch (const invalid_model& e) {
-          throw invalid_model(c.label + ": " + e.what());
+        } catch (const invalid_model&) {
+          rethrow_labelled(c.label);
         }
         break;
       }
@@ -1496,8 +1525,8 @@ class Driver {
         try {
           problem_ = problem_.with_cost(c.index, *c.cost);
           refresh_grad_coef(c.index);  // the only cost that changed
-        } catch (const invalid_model& e) {
-          throw invalid_model(c.label + ": " + e.what());
+        } catch (const invalid_model&) {
+          rethrow_labelled(c.label);
         }
         const double bound = admissible_gamma(problem_.M_lo(), problem_.M_hi());
         if (trigger_.uses_threshold_family() && trigger_.rule() != TriggerRule::absolute) {
@@ -1530,8 +1559,8 @@ class Driver {
                               "disconnected; the remaining agents must stay connected");
         try {
           problem_ = problem_.without_agents(removed);
-        } catch (const invalid_model& e) {
-          throw invalid_model(c.label + ": " + e.what());
+        } catch (const invalid_model&) {
+          rethrow_labelled(c.label);
         }
         agent_active_ = still;
         for (Index l = 0; l < mm; ++l)
@@ -1771,6 +1800,7 @@ class Driver {
   std::size_t next_scenario_ = 0;
 
   bool started_ = false;
+  bool running_ = false;  ///< inside run(): the public state readers and schedule() refuse
   /// C is not compatible with the graph (allowed by require_compatibility: false): instant()
   /// checks that a sync candidate heard a broadcast.
   bool incompatible_ = false;

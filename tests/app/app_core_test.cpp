@@ -84,6 +84,45 @@ TEST(Limits, TenMillionAgentsGiveAnEstimateFarAboveTheLimit) {
   }
 }
 
+TEST(Limits, TheMessageNamesWhatMakesTheOutputLarge) {
+  // With a tiny limit: which part of the estimate dominates decides what the error names.
+  auto message = [](const std::vector<std::string>& sets) {
+    std::vector<etopt_sim::Override> overrides;
+    for (const auto& s : sets)
+      overrides.push_back(etopt_sim::parse_override(s));
+    etopt_sim::Spec spec = etopt_sim::load_config(ex1, overrides, "", {});
+    spec.limits.max_output_bytes = 100;
+    const std::vector<double> gamma(8, 0.01);  // what a threshold rule would have in force
+    try {
+      etopt_sim::check_output_size(spec, etopt_sim::estimate_outputs(spec, gamma), gamma);
+    } catch (const LimitError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string scenario = "scenario=[";
+  for (int k = 1; k <= 30; ++k)
+    scenario += std::string(k > 1 ? ", " : "") + "{at: " + std::to_string(k * 0.05) +
+                ", rhs: {constraint: agent1, scale: 1}}";
+  scenario += "]";
+  // The absolute rule's events are not estimated: thirty change instants are most of them.
+  const std::string changes =
+      message({"simulation.trigger.rule=absolute", "simulation.trigger.threshold=0.1",
+               "simulation.output_dt=20", scenario});
+  EXPECT_NE(changes.find("broadcasts at t = 0 and at each of the 30 timed change(s)"),
+            std::string::npos)
+      << changes;
+  EXPECT_EQ(changes.find("gamma"), std::string::npos) << changes;
+  // The same rule without changes: the traces are most of it, t_end and output_dt are named.
+  const std::string traces =
+      message({"simulation.trigger.rule=absolute", "simulation.trigger.threshold=0.1"});
+  EXPECT_NE(traces.find("simulation.t_end = "), std::string::npos) << traces;
+  EXPECT_EQ(traces.find("gamma"), std::string::npos) << traces;
+  // Decentralized with a coarse output_dt: t_end / gamma broadcasts, gamma is named.
+  const std::string rate = message({"simulation.output_dt=20"});
+  EXPECT_NE(rate.find("simulation.trigger.gamma = 0.01"), std::string::npos) << rate;
+}
+
 TEST(Limits, EstimateIsCloseToTheRealOutput) {
   const fs::path out = scratch("estimate");
   const etopt_sim::Spec spec = load(ex1, {}, out.string());
