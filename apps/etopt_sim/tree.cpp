@@ -191,9 +191,9 @@ Node parse_yaml_document(const std::string& text, const std::string& path) {
   auto file = std::make_shared<const std::string>(path);
   // yaml-cpp would read UTF-16 as some of its bytes ('s', 'i', ...) and report nonsense.
   const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
-  const bool utf32 = text.size() >= 4 &&
-                     ((byte(0) == 0xFF && byte(1) == 0xFE && byte(2) == 0 && byte(3) == 0) ||
-                      (byte(0) == 0 && byte(1) == 0 && byte(2) == 0xFE && byte(3) == 0xFF));
+  const bool utf32 =
+      text.size() >= 4 && ((byte(0) == 0xFF && byte(1) == 0xFE && byte(2) == 0 && byte(3) == 0) ||
+                           (byte(0) == 0 && byte(1) == 0 && byte(2) == 0xFE && byte(3) == 0xFF));
   const bool utf16 = !utf32 && text.size() >= 2 &&
                      ((byte(0) == 0xFF && byte(1) == 0xFE) || (byte(0) == 0xFE && byte(1) == 0xFF));
   if (utf16 || utf32 || text.find('\0') != std::string::npos) {
