@@ -392,8 +392,8 @@ void Reader::read_per_agent(const Node* node, const std::string& key, PerAgent& 
       a = static_cast<std::size_t>(s_.n() + jt->second);
     } else {
       std::vector<std::string> names;
-      for (int a = 0; a < s_.n() + s_.m(); ++a)
-        names.push_back(s_.name_of(a));
+      for (int b = 0; b < s_.n() + s_.m(); ++b)
+        names.push_back(s_.name_of(b));
       throw InputError(e.key_loc, name + ": '" + e.key +
                                       "' is neither an agent id nor a constraint name" +
                                       did_you_mean(e.key, names));

@@ -278,8 +278,7 @@ class Driver {
   /// the others are advanced only when their logged kinks exceed the budget, or at the end.
   void set_traced(std::vector<Index> agents) {
     for (Index i : agents)
-      if (i < 0 || i >= n())
-        throw invalid_model("traced agent index " + std::to_string(i) + " out of range");
+      checked(i, n(), "set_traced");
     traced_ = std::move(agents);
   }
 
@@ -403,12 +402,12 @@ class Driver {
   }
   /// Broadcast count of agent a (real a < n, virtual n + l).
   std::size_t broadcasts(Index a) const {
-    checked(a, n() + m(), "broadcasts");
-    return a < n() ? agent(a).broadcasts() : virtual_agent(a - n()).broadcasts();
+    const std::size_t k = checked(a, n() + m(), "broadcasts"), nn = agents_.size();
+    return k < nn ? agents_[k].broadcasts() : virt_[k - nn].broadcasts();
   }
   double min_interval(Index a) const {
-    checked(a, n() + m(), "min_interval");
-    return a < n() ? agent(a).min_interval() : virtual_agent(a - n()).min_interval();
+    const std::size_t k = checked(a, n() + m(), "min_interval"), nn = agents_.size();
+    return k < nn ? agents_[k].min_interval() : virt_[k - nn].min_interval();
   }
   std::size_t broadcasts_total() const {
     std::size_t s = 0;
@@ -1504,10 +1503,7 @@ class Driver {
     const Index nn = n(), mm = m();
     switch (c.kind) {
       case ScenarioChange::Kind::rhs_value:
-      case ScenarioChange::Kind::rhs_scale: {
-        if (c.index < 0 || c.index >= mm)
-          throw invalid_model(c.label + ": constraint index " + std::to_string(c.index) +
-                              " out of range");
+      case ScenarioChange::Kind::rhs_scale: {  // (indices and the cost checked by schedule())
         const double v = c.kind == ScenarioChange::Kind::rhs_value
                              ? c.value
                              : c.value * problem_.raw_d()[c.index];
@@ -1519,9 +1515,6 @@ class Driver {
         break;
       }
       case ScenarioChange::Kind::cost: {
-        if (c.index < 0 || c.index >= nn || !c.cost)
-          throw invalid_model(c.label + ": agent index " + std::to_string(c.index) +
-                              " out of range");
         try {
           problem_ = problem_.with_cost(c.index, *c.cost);
           refresh_grad_coef(c.index);  // the only cost that changed
@@ -1545,11 +1538,8 @@ class Driver {
       }
       case ScenarioChange::Kind::disconnect: {
         std::vector<char> removed(static_cast<std::size_t>(nn), 0);
-        for (Index i : c.agents) {
-          if (i < 0 || i >= nn)
-            throw invalid_model(c.label + ": agent index " + std::to_string(i) + " out of range");
+        for (Index i : c.agents)
           removed[static_cast<std::size_t>(i)] = 1;
-        }
         std::vector<char> still(agent_active_);
         for (Index i = 0; i < nn; ++i)
           if (removed[static_cast<std::size_t>(i)]) still[static_cast<std::size_t>(i)] = 0;

@@ -38,7 +38,6 @@ namespace {
 using namespace app_test;
 
 const fs::path fault_dir = source_dir / "fault";
-const std::string repo_root = (source_dir.parent_path().parent_path()).string();
 
 bool contains(const std::string& text, const std::string& word) {
   return text.find(word) != std::string::npos;

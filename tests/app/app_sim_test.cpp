@@ -306,9 +306,7 @@ TEST(Example1, WarningsOfTheReaderGoToStderrAndSummaryLikeTheModels) {
 TEST(Validate, ALongTriggerTableListsTheGivenValuesAndSummarisesTheAutoOnes) {
   const auto dir = scratch();
   // Example 2: 59 generators + 1 constraint, more than validate's 40-row tables.
-  const std::string ex2 = (source_dir.parent_path().parent_path() / "examples" /
-                           "economic_dispatch_118" / "config_static.yaml")
-                              .string();
+  const std::string ex2 = repo_root + "/examples/economic_dispatch_118/config_static.yaml";
   const Result r = run({ex2, "--validate", "--set", "simulation.trigger.gamma={g7: 0.01}"}, dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const std::size_t at = r.out.find("  gamma in [0.01, ");

@@ -36,6 +36,8 @@ inline const std::string sim = ETOPT_SIM_EXE;
 inline const fs::path source_dir = ETOPT_APP_TEST_DIR;
 inline const fs::path work_root = ETOPT_APP_WORK_DIR;
 inline const std::string ex1 = (source_dir / "ex1" / "config.yaml").string();
+/// The repository (source_dir is tests/app), for the examples' configs.
+inline const std::string repo_root = source_dir.parent_path().parent_path().string();
 
 struct Result {
   int code = -1;
