@@ -2,6 +2,8 @@
 #   bench_driver           Google Benchmark cases: the Driver on W1..W4, baseline B
 #   bench_run              one whole run of one workload per process (peak RSS, long rows)
 #   bench_check_baseline   baseline B gives the driver's broadcast sequence
+#   bench_partition_stats  W3's broadcast sequence cut into regions: what a parallel event loop
+#                          would meet (border broadcasts, segments, bound on the speed-up)
 #   bench_expression       etopt_sim's plant expressions (muparser) against C++ callables
 #                          (only where etopt_sim is built)
 # Always optimised: Release (-O3) or RelWithDebInfo as configured, else -O2 is added (a Debug
@@ -34,13 +36,16 @@ etopt_bench_executable(bench_driver bench_driver.cpp bench_nonlinear.cpp)
 target_link_libraries(bench_driver PRIVATE benchmark::benchmark)
 etopt_bench_executable(bench_run bench_run.cpp)
 etopt_bench_executable(bench_check_baseline check_baseline.cpp)
+etopt_bench_executable(bench_partition_stats partition_stats.cpp)
 
 # ctest: every benchmark case once at a tiny size (so none rots), and B == driver.
 enable_testing()
 add_test(NAME bench_smoke COMMAND bench_driver --tiny --benchmark_min_time=0)
 add_test(NAME bench_baseline_matches_driver COMMAND bench_check_baseline)
 add_test(NAME bench_run_smoke COMMAND bench_run W3 --n 50 --physical exact)
+add_test(NAME bench_partition_stats_smoke COMMAND bench_partition_stats --n 60 --regions 3)
 set_tests_properties(bench_smoke bench_baseline_matches_driver bench_run_smoke
+                     bench_partition_stats_smoke
                      PROPERTIES LABELS bench TIMEOUT 300)
 set_tests_properties(bench_baseline_matches_driver PROPERTIES
                      PASS_REGULAR_EXPRESSION "baseline B matches the driver")
