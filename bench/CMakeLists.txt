@@ -69,7 +69,7 @@ if(TARGET etopt_sim)
 endif()
 
 # cache_misses.sh once at a tiny size, where valgrind is installed (it is not a dependency of
-# the project; bench/README.md says how to get it).
+# the project; bench/README.md, "How the table was produced", says how to get it).
 find_program(ETOPT_VALGRIND valgrind)
 if(ETOPT_VALGRIND)
   add_test(NAME bench_cache_misses_smoke

@@ -223,8 +223,10 @@ void register_all(bool tiny) {
                                            run_propagate, spectral);
     if (tiny) b->Iterations(1);
   }
-  // Cold lines: 160 MiB (about W3's working set at n = 1e5) and 2 MiB (inside the caches).
-  for (std::size_t mib : tiny ? std::vector<std::size_t>{1} : std::vector<std::size_t>{2, 160})
+  // Cold lines: 160 MiB (about W3's working set at n = 1e5), 2 MiB (inside the caches), and
+  // 4 and 8 MiB, either side of what stays fast on the machine of bench/README.md.
+  for (std::size_t mib :
+       tiny ? std::vector<std::size_t>{1} : std::vector<std::size_t>{2, 4, 8, 160})
     for (int chains : {1, 8}) {
       const std::string name =
           "memory/MiB:" + std::to_string(mib) + "/chains:" + std::to_string(chains);

@@ -21,12 +21,12 @@
 // every plant and for --physical off, so (run_s - run_s off) / kinks is the physical layer's
 // cost per kink.
 // --write-config DIR (W3 only) writes the same workload as etopt_sim input instead of running
-// it - DIR/config.yaml, network.yaml, problem.yaml: every draw (costs, rows, x0, plants, the
-// n + m gammas and r_mins) to 17 digits, the plants as expressions (linear: p = "a*x",
-// dp = "da*x"; cubic and function: p = "a*x - c*x^3", dp = "da*x + k*sin(x)" with CubicPlant's
-// c = 0.2 and k = 0.1), one sample
-// at t_end, traces of agent0 only - so that etopt_sim's summary.json gives the same
-// broadcasts_total and the app's cost per kink can be set against the library's.
+// it (DIR is created if missing) - DIR/config.yaml, network.yaml, problem.yaml: every draw
+// (costs, rows, x0, plants, the n + m gammas and r_mins) to 17 digits, the plants as
+// expressions (linear: p = "a*x", dp = "da*x"; cubic and function: p = "a*x - c*x^3",
+// dp = "da*x + k*sin(x)" with CubicPlant's c = 0.2 and k = 0.1), one sample at t_end, traces
+// of agent0 only - so that etopt_sim's summary.json gives the same broadcasts_total and the
+// app's cost per kink can be set against the library's.
 #include <malloc.h>
 
 #include <cerrno>
@@ -35,10 +35,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 #include <utility>
 
 #include "baseline_b.hpp"
@@ -81,6 +83,9 @@ std::string g17(double v) {
 
 /// W3 as etopt_sim input in dir (see the header); throws if a file cannot be written.
 void write_config(const Workload& w, const std::string& dir, bool cubic) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);  // an existing folder is fine
+  if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
   const auto open = [&](const char* file) {
     std::ofstream out(dir + "/" + file);
     if (!out) throw std::runtime_error("cannot write " + dir + "/" + file);

@@ -13,7 +13,7 @@
 #
 # Prints the broadcasts between t0 and t1 and, per broadcast, the instructions (Ir), first-level
 # data misses (D1mr + D1mw) and last-level data misses (DLmr + DLmw). The two runs go in
-# parallel (two cores); about 1 minute at W3 n = 1e5. Needs valgrind (apt-get install -y
+# parallel (two cores); about 30 s at W3 n = 1e5. Needs valgrind (apt-get install -y
 # valgrind). Prefetch hints are not simulated: judge those by alternated timings.
 set -euo pipefail
 

@@ -76,7 +76,12 @@ EOF
 }
 
 timer=loop
-if command -v hyperfine >/dev/null 2>&1 && command -v python3 >/dev/null 2>&1; then timer=hyperfine; fi
+if command -v hyperfine >/dev/null 2>&1 && command -v python3 >/dev/null 2>&1; then
+  timer=hyperfine
+else
+  echo "time_process.sh: hyperfine not found (apt-get install -y hyperfine): timing a loop with" \
+    "date +%s%N, CPU time from one GNU time run (10 ms resolution)" >&2
+fi
 
 measure() {  # label config [etopt_sim args...]
   local label=$1 config=$2
