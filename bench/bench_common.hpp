@@ -6,9 +6,14 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <vector>
 
 #include <etopt/etopt.hpp>
@@ -96,6 +101,21 @@ struct RecordingObserver : etopt::NullObserver {
   std::vector<etopt::Broadcast> broadcasts;
   void on_broadcast(const etopt::Broadcast& b) { broadcasts.push_back(b); }
 };
+
+/// A command-line option's value as a number (the whole of text, strtod), or exits with status 2
+/// naming the program, the option and what was expected.
+inline double option_number(const char* program, const std::string& option, const std::string& text,
+                            double least) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || v < least) {
+    std::fprintf(stderr, "%s: %s %s: expected a number >= %g\n", program, option.c_str(),
+                 text.c_str(), least);
+    std::exit(2);
+  }
+  return v;
+}
 
 /// Peak resident set size of this process so far, in KiB.
 inline long peak_rss_kib() {

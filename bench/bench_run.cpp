@@ -60,17 +60,8 @@ void usage(std::FILE* to, const char* argv0) {
                argv0);
 }
 
-/// The whole of text as a number (strtod), or exits with status 2 naming the option.
 double number(const std::string& option, const std::string& text, double least) {
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || v < least) {
-    std::fprintf(stderr, "bench_run: %s %s: expected a number >= %g\n", option.c_str(),
-                 text.c_str(), least);
-    std::exit(2);
-  }
-  return v;
+  return option_number("bench_run", option, text, least);
 }
 
 int run(int argc, char** argv);

@@ -25,10 +25,7 @@
 //   instants after t = 0, the agents from the leftmost to the rightmost broadcaster: an
 //   instant merged by event_tol can hold two agents far apart).
 #include <algorithm>
-#include <cerrno>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <string>
 #include <vector>
@@ -43,17 +40,19 @@ namespace {
 struct PartitionObserver : etopt::NullObserver {
   Index n = 0;
   Index regions = 2;
+  BroadcastStats stats;  ///< broadcasts, instants, deepest round
   std::vector<std::size_t> per_region, current;
-  std::size_t broadcasts = 0, instants = 0, border_broadcasts = 0, border_instants = 0,
-              spanning = 0, merged = 0, segments = 0, serial_work = 0, border_work = 0;
-  int deepest_round = 0;
-  std::vector<Index> widths;
+  std::size_t border_broadcasts = 0, border_instants = 0, spanning = 0, merged = 0, segments = 0,
+              serial_work = 0, border_work = 0;
+  /// extents[w]: instants after t = 0 whose broadcasters span w agents.
+  std::vector<std::size_t> extents;
 
   PartitionObserver(Index agents, Index k)
       : n(agents),
         regions(k),
         per_region(static_cast<std::size_t>(k)),
-        current(static_cast<std::size_t>(k)) {}
+        current(static_cast<std::size_t>(k)),
+        extents(static_cast<std::size_t>(agents) + 1) {}
 
   Index region_of_agent(Index i) const { return static_cast<Index>((i * regions) / n); }
   /// Agent a (real a < n, row n + l: placed with agent l) and whether it sits at a cut.
@@ -71,14 +70,13 @@ struct PartitionObserver : etopt::NullObserver {
   }
 
   void on_broadcast(const etopt::Broadcast& b) {
-    if (instants == 0 || b.t != t_) {
+    const std::size_t instants = stats.instants;
+    stats(b);
+    if (stats.instants != instants) {  // b opens an instant
       close_instant();
       t_ = b.t;
-      ++instants;
     }
-    ++broadcasts;
     ++in_instant_;
-    deepest_round = std::max(deepest_round, b.round);
     const Index p = position(b.agent);
     lo_ = std::min(lo_, p);
     hi_ = std::max(hi_, p);
@@ -93,6 +91,21 @@ struct PartitionObserver : etopt::NullObserver {
     close_instant();
     close_segment();
   }
+  /// The smallest extent that at least `fraction` of the instants after t = 0 do not exceed
+  /// (of the sorted extents, the one at index (count - 1) x fraction); 0 for none.
+  Index extent_quantile(std::size_t numerator, std::size_t denominator) const {
+    std::size_t count = 0;
+    for (std::size_t c : extents)
+      count += c;
+    if (count == 0) return 0;
+    const std::size_t index = (count - 1) * numerator / denominator;
+    std::size_t below = 0;
+    for (std::size_t w = 0; w < extents.size(); ++w) {
+      below += extents[w];
+      if (below > index) return static_cast<Index>(w);
+    }
+    return 0;  // not reached
+  }
 
  private:
   static constexpr Index kNone = -1, kMany = -2;
@@ -104,7 +117,7 @@ struct PartitionObserver : etopt::NullObserver {
   void close_instant() {
     if (in_instant_ == 0) return;
     // t = 0 is every agent's first broadcast: one instant over the whole path, not a cascade.
-    if (t_ > 0.0) widths.push_back(hi_ - lo_ + 1);
+    if (t_ > 0.0) ++extents[static_cast<std::size_t>(hi_ - lo_ + 1)];
     const bool spans = region_ == kMany;
     spanning += spans;
     merged += spans && !border_;
@@ -136,15 +149,7 @@ struct PartitionObserver : etopt::NullObserver {
 };
 
 double number(const char* option, const char* text, double least) {
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(text, &end);
-  if (*text == '\0' || *end != '\0' || errno == ERANGE || !std::isfinite(v) || v < least) {
-    std::fprintf(stderr, "bench_partition_stats: %s %s: expected a number >= %g\n", option, text,
-                 least);
-    std::exit(2);
-  }
-  return v;
+  return option_number("bench_partition_stats", option, text, least);
 }
 
 }  // namespace
@@ -185,31 +190,29 @@ int main(int argc, char** argv) {
     PartitionObserver obs(n, regions);
     d->run(w.t_end, 0.0, obs);
     obs.finish();
+    const std::size_t broadcasts = obs.stats.total;
     std::size_t counted = obs.border_work;
     for (std::size_t r : obs.per_region)
       counted += r;
-    if (counted != obs.broadcasts) {
+    if (counted != broadcasts) {
       std::fprintf(stderr, "bench_partition_stats: %zu broadcasts counted in segments of %zu\n",
-                   counted, obs.broadcasts);
+                   counted, broadcasts);
       return 1;
     }
-    std::vector<Index> widths = obs.widths;
-    std::sort(widths.begin(), widths.end());
-    const Index p999 = widths.empty() ? 0 : widths[(widths.size() - 1) * 999 / 1000];
-    const double efficiency = static_cast<double>(obs.broadcasts) /
-                              static_cast<double>(obs.border_work + obs.serial_work);
+    const double efficiency =
+        static_cast<double>(broadcasts) / static_cast<double>(obs.border_work + obs.serial_work);
     std::printf(
         "workload=W3 n=%ld regions=%ld t_end=%.6g broadcasts=%zu instants=%zu "
         "border_broadcasts=%zu border_instants=%zu spanning_instants=%zu merged_instants=%zu "
         "segments=%zu "
         "mean_segment=%.1f efficiency=%.4f deepest_round=%d extent_p999=%ld extent_max=%ld\n",
-        static_cast<long>(n), static_cast<long>(regions), w.t_end, obs.broadcasts, obs.instants,
+        static_cast<long>(n), static_cast<long>(regions), w.t_end, broadcasts, obs.stats.instants,
         obs.border_broadcasts, obs.border_instants, obs.spanning, obs.merged, obs.segments,
-        obs.segments ? static_cast<double>(obs.broadcasts - obs.border_work) /
-                           static_cast<double>(obs.segments)
-                     : 0.0,
-        efficiency, obs.deepest_round, static_cast<long>(p999),
-        static_cast<long>(widths.empty() ? 0 : widths.back()));
+        obs.segments
+            ? static_cast<double>(broadcasts - obs.border_work) / static_cast<double>(obs.segments)
+            : 0.0,
+        efficiency, obs.stats.deepest_round, static_cast<long>(obs.extent_quantile(999, 1000)),
+        static_cast<long>(obs.extent_quantile(1, 1)));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_partition_stats: %s\n", e.what());
     return 2;
