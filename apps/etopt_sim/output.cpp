@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <set>
 #include <stdexcept>
+#include <system_error>
 
 #include "config.hpp"
 
@@ -174,6 +175,131 @@ void CsvFile::abandon() noexcept {
   size_ = 0;
   std::fclose(file_);
   file_ = nullptr;
+}
+
+EventsCsv::EventsCsv(const std::string& path, const std::vector<std::string>& names, bool threaded)
+    : file_(path, "t,agent,cause,value") {
+  name_end_.reserve(names.size() + 1);
+  name_end_.push_back(0);
+  for (const auto& s : names) {
+    names_ += s;
+    name_end_.push_back(names_.size());
+  }
+  chunks_.resize(threaded ? kChunks : 1);
+  chunk_ = chunks_[0].records.get();
+  if (!threaded) return;
+  for (std::size_t c = 1; c < kChunks; ++c)
+    free_.push_back(c);
+  try {
+    writer_ = std::thread([this] { work(); });
+  } catch (const std::system_error&) {  // no thread to be had: the rows are written in place
+    free_.clear();
+    chunks_.resize(1);
+  }
+}
+
+EventsCsv::~EventsCsv() {
+  abandon();
+}
+
+void EventsCsv::write(const Record* r, std::size_t k) {
+  for (std::size_t j = 0; j < k; ++j) {
+    file_.field(r[j].t).field(name(r[j].agent)).field(std::string_view(r[j].cause));
+    file_.field(r[j].value).end_row();
+  }
+}
+
+void EventsCsv::hand_over() {
+  if (!writer_.joinable()) {
+    try {
+      write(chunk_, fill_);
+    } catch (...) {
+      error_ = std::current_exception();
+      throw;
+    }
+    fill_ = 0;
+    return;
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (error_) std::rethrow_exception(error_);
+  chunks_[current_].size = fill_;
+  full_.push_back(current_);
+  wake_writer_.notify_one();
+  wake_run_.wait(lock, [this] { return !free_.empty() || error_; });
+  if (error_) std::rethrow_exception(error_);
+  current_ = free_.front();
+  free_.pop_front();
+  chunk_ = chunks_[current_].records.get();
+  fill_ = 0;
+}
+
+void EventsCsv::work() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_writer_.wait(lock, [this] { return !full_.empty() || closing_; });
+    if (full_.empty()) return;  // closing, and every chunk handed over is written
+    const std::size_t c = full_.front();
+    full_.pop_front();
+    lock.unlock();
+    try {
+      write(chunks_[c].records.get(), chunks_[c].size);
+    } catch (...) {
+      lock.lock();
+      error_ = std::current_exception();
+      full_.clear();
+      wake_run_.notify_all();
+      return;
+    }
+    lock.lock();
+    free_.push_back(c);
+    wake_run_.notify_one();
+  }
+}
+
+void EventsCsv::join() noexcept {
+  if (!writer_.joinable()) return;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (!error_ && fill_ > 0) {  // the run's last chunk
+      chunks_[current_].size = fill_;
+      full_.push_back(current_);
+    }
+    fill_ = 0;
+    closing_ = true;
+  }
+  wake_writer_.notify_one();
+  writer_.join();
+}
+
+void EventsCsv::start_sync() {
+  try {
+    if (writer_.joinable()) {
+      join();
+      if (error_) std::rethrow_exception(error_);
+    } else if (fill_ > 0) {
+      if (error_) std::rethrow_exception(error_);
+      write(chunk_, fill_);
+      fill_ = 0;
+    }
+  } catch (...) {
+    if (!error_) error_ = std::current_exception();
+    file_.abandon();
+    throw;
+  }
+  file_.start_sync();
+}
+
+void EventsCsv::abandon() noexcept {
+  if (writer_.joinable()) {
+    join();
+  } else if (!error_ && fill_ > 0) {
+    try {
+      write(chunk_, fill_);
+    } catch (...) {  // abandoned anyway: the file stays .part
+    }
+  }
+  fill_ = 0;
+  file_.abandon();
 }
 
 const std::vector<std::string>& output_files() {

@@ -7,12 +7,17 @@
 // Numbers are written in the shortest form that reads back to the same double.
 #pragma once
 
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "tree.hpp"
@@ -79,6 +84,73 @@ class CsvFile {
   std::unique_ptr<char[]> buffer_;
   std::size_t size_ = 0;
   bool first_ = true;
+};
+
+/// events.csv (t,agent,cause,value): the run hands over each broadcast as a raw record (add(),
+/// a few stores), and the rows are formatted and written in chunks of kChunk records - by a
+/// thread of its own when `threaded` (simulation.threads >= 2: the optimisation layer does not
+/// wait for the number formatting and the kernel's copy of each row, a third of a sparse run's
+/// time at n = 1e4, bench/README.md "etopt_sim's event log on a thread of its own"), else in
+/// place when a chunk fills. The same bytes either way. A write error of the thread is thrown
+/// by the next add() that hands over a chunk, or by start_sync(); it leaves the file .part.
+class EventsCsv {
+ public:
+  /// `names`: the agent ids, then the constraint names (Broadcast::agent indexes them).
+  EventsCsv(const std::string& path, const std::vector<std::string>& names, bool threaded);
+  EventsCsv(const EventsCsv&) = delete;
+  EventsCsv& operator=(const EventsCsv&) = delete;
+  ~EventsCsv();
+
+  /// One row; `cause` must outlive the file (etopt::to_string's literals).
+  void add(double t, std::size_t agent, const char* cause, double value) {
+    if (fill_ == kChunk) hand_over();
+    chunk_[fill_++] = Record{t, value, cause, agent};
+  }
+  /// Hands over what is left, waits until every row is written, then CsvFile::start_sync();
+  /// throws OutputError on a write error (the file is abandoned).
+  void start_sync();
+  void finish() { file_.finish(); }
+  void publish() { file_.publish(); }
+  void unpublish() noexcept { file_.unpublish(); }
+  /// Writes the rows handed over so far (unless writing failed) and leaves PATH.part; never
+  /// throws.
+  void abandon() noexcept;
+  bool threaded() const noexcept { return writer_.joinable(); }
+
+ private:
+  struct Record {
+    double t, value;
+    const char* cause;
+    std::size_t agent;
+  };
+  static constexpr std::size_t kChunk = 2048;  ///< records per chunk (64 KiB)
+  static constexpr std::size_t kChunks = 4;    ///< the run waits when all are full
+  struct Chunk {
+    std::unique_ptr<Record[]> records{new Record[kChunk]};
+    std::size_t size = 0;
+  };
+  void hand_over();
+  void write(const Record* r, std::size_t k);
+  void work();
+  /// Stops the thread after it has written every chunk handed over (or failed); no throw.
+  void join() noexcept;
+  std::string_view name(std::size_t a) const {
+    return std::string_view(names_).substr(name_end_[a], name_end_[a + 1] - name_end_[a]);
+  }
+
+  CsvFile file_;
+  std::string names_;                  ///< every name, one after another: a row reads one line
+  std::vector<std::size_t> name_end_;  ///< name a is names_[name_end_[a], name_end_[a + 1])
+  std::vector<Chunk> chunks_;
+  Record* chunk_ = nullptr;  ///< the run's chunk: chunks_[current_]
+  std::size_t current_ = 0, fill_ = 0;
+  // The thread's side: chunk indices to write (in order) and free, under mutex_.
+  std::thread writer_;
+  std::mutex mutex_;
+  std::condition_variable wake_writer_, wake_run_;
+  std::deque<std::size_t> full_, free_;
+  bool closing_ = false;
+  std::exception_ptr error_;
 };
 
 /// Creates dir if missing and removes the outputs of an earlier run (final and .part names).

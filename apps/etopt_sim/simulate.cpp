@@ -15,6 +15,8 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "etopt/etopt.hpp"
 #include "output.hpp"
@@ -559,13 +561,10 @@ class Recorder : public etopt::NullObserver {
       : spec_(spec),
         driver_(driver),
         options_(options),
-        progress_(options.progress && !options.quiet, spec.sim.t_end) {
-    traces_ =
-        CsvFile((fs::path(dir) / "traces.csv").string(), "t,agent,x,y,y_tilde,u,e_hat,ebar_hat");
-    multipliers_ =
-        CsvFile((fs::path(dir) / "multipliers.csv").string(), "t,constraint,mu,mu_tilde");
-    events_ = CsvFile((fs::path(dir) / "events.csv").string(), "t,agent,cause,value");
-  }
+        progress_(options.progress && !options.quiet, spec.sim.t_end),
+        traces_((fs::path(dir) / "traces.csv").string(), "t,agent,x,y,y_tilde,u,e_hat,ebar_hat"),
+        multipliers_((fs::path(dir) / "multipliers.csv").string(), "t,constraint,mu,mu_tilde"),
+        events_((fs::path(dir) / "events.csv").string(), names_of(spec), spec.sim.threads >= 2) {}
 
   void on_sample(double t, etopt::SampleView& v) {
     poll(t);
@@ -605,10 +604,9 @@ class Recorder : public etopt::NullObserver {
   }
   void on_broadcast(const etopt::Broadcast& b) {
     poll(b.t);
-    const std::string& name = spec_.name_of(static_cast<int>(b.agent));
-    check(name, "the broadcast value", b.value, b.t);
-    events_.field(b.t).field(name).field(etopt::to_string(b.cause)).field(b.value);
-    events_.end_row();
+    if (!std::isfinite(b.value))
+      check(spec_.name_of(static_cast<int>(b.agent)), "the broadcast value", b.value, b.t);
+    events_.add(b.t, static_cast<std::size_t>(b.agent), etopt::to_string(b.cause), b.value);
     reached_ = std::max(reached_, b.t);
     ++broadcasts_;
     if (options_.max_broadcasts && broadcasts_ >= options_.max_broadcasts)
@@ -650,14 +648,18 @@ class Recorder : public etopt::NullObserver {
   }
   /// Renames the finished files to their final names (all or none).
   void publish() {
-    CsvFile* files[] = {&traces_, &multipliers_, &events_};
-    std::size_t done = 0;
+    traces_.publish();
     try {
-      for (; done < 3; ++done)
-        files[done]->publish();
+      multipliers_.publish();
     } catch (...) {
-      while (done > 0)
-        files[--done]->unpublish();
+      traces_.unpublish();
+      throw;
+    }
+    try {
+      events_.publish();
+    } catch (...) {
+      multipliers_.unpublish();
+      traces_.unpublish();
       throw;
     }
   }
@@ -683,7 +685,8 @@ class Recorder : public etopt::NullObserver {
   DriverType& driver_;
   RunOptions options_;
   Progress progress_;
-  CsvFile traces_, multipliers_, events_;
+  CsvFile traces_, multipliers_;
+  EventsCsv events_;
   std::vector<std::string> warnings_;
   Json scenario_errors_ = Json::array();
   double last_t_ = std::numeric_limits<double>::quiet_NaN();
@@ -696,6 +699,14 @@ class Recorder : public etopt::NullObserver {
       throw Interrupted(sig, std::max(reached_, t),
                         std::string("interrupted by ") + signal_name(sig));
     }
+  }
+  /// The agent ids, then the constraint names: Broadcast::agent's names.
+  static std::vector<std::string> names_of(const Spec& spec) {
+    std::vector<std::string> names;
+    names.reserve(static_cast<std::size_t>(spec.n() + spec.m()));
+    for (int a = 0; a < spec.n() + spec.m(); ++a)
+      names.push_back(spec.name_of(a));
+    return names;
   }
   static void check(const std::string& who, const char* what, double v, double t) {
     if (std::isfinite(v)) return;

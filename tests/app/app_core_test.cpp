@@ -397,3 +397,81 @@ TEST(CsvFile, RowsAcrossTheBufferAndAFieldLongerThanItReadBackExactly) {
   EXPECT_FALSE(fs::exists(path + ".part"));
   fs::remove_all(dir);
 }
+
+// events.csv's writer (EventsCsv): the run hands over raw records in chunks of 2048, and the
+// rows are formatted by a thread of its own (simulation.threads >= 2) or in place. Either way
+// the file must hold every row in order, each number reading back to the same double and each
+// name the one of its index, also for a record count that is not a whole number of chunks.
+TEST(EventsCsv, RowsInOrderOnTheThreadAndInPlace) {
+  const fs::path dir = scratch("events");
+  fs::create_directories(dir);
+  std::vector<std::string> names;
+  for (int a = 0; a < 37; ++a)
+    names.push_back(a % 5 == 0 ? "constraint_with_a_longer_name_" + std::to_string(a)
+                               : "a" + std::to_string(a));
+  const int rows = 3 * 2048 + 777;
+  auto t_of = [](int i) { return i * 1e-3 + 1.0 / 3.0; };
+  auto v_of = [](int i) { return std::sin(i + 0.5) * 1e3; };
+  const char* causes[] = {"init", "threshold", "sync"};
+  std::string bytes[2];
+  for (const bool threaded : {false, true}) {
+    const std::string path = (dir / (threaded ? "threaded.csv" : "in_place.csv")).string();
+    {
+      etopt_sim::EventsCsv f(path, names, threaded);
+      EXPECT_EQ(f.threaded(), threaded);
+      for (int i = 0; i < rows; ++i)
+        f.add(t_of(i), static_cast<std::size_t>(i % 37), causes[i % 3], v_of(i));
+      f.start_sync();
+      f.finish();
+      f.publish();
+    }
+    bytes[threaded] = read(path);
+    std::istringstream in(bytes[threaded]);
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line));
+    EXPECT_EQ(line, "t,agent,cause,value");
+    for (int i = 0; i < rows; ++i) {
+      ASSERT_TRUE(std::getline(in, line)) << "row " << i << (threaded ? " (thread)" : "");
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string c; std::getline(ss, c, ',');)
+        f.push_back(c);
+      ASSERT_EQ(f.size(), 4u) << line;
+      EXPECT_EQ(std::strtod(f[0].c_str(), nullptr), t_of(i)) << line;
+      EXPECT_EQ(f[1], names[static_cast<std::size_t>(i % 37)]) << line;
+      EXPECT_EQ(f[2], causes[i % 3]) << line;
+      EXPECT_EQ(std::strtod(f[3].c_str(), nullptr), v_of(i)) << line;
+    }
+    EXPECT_FALSE(std::getline(in, line));
+  }
+  EXPECT_TRUE(bytes[0] == bytes[1]) << "the thread wrote other bytes than the in-place writer";
+  fs::remove_all(dir);
+}
+
+// A run stopped by its broadcast budget with the event writer on a thread: the rows handed
+// over until the stop are all in events.csv.part, none twice, even when the budget ends the
+// run in the middle of a chunk after several were handed over.
+TEST(Stop, BroadcastBudgetWithTheEventWriterOnAThread) {
+  const fs::path out = scratch("budget_threads");
+  etopt_sim::Spec spec = load(ex1, {}, out.string());
+  spec.sim.threads = 2;
+  spec.sim.t_end = 60.0;  // ~8 000 broadcasts: the budget stops the run in its third chunk
+  etopt_sim::RunOptions ro;
+  ro.quiet = true;
+  ro.max_broadcasts = 5000;
+  EXPECT_THROW(etopt_sim::run(spec, ro), etopt_sim::Interrupted);
+  std::vector<std::string> rows;
+  std::ifstream in(out / "events.csv.part");
+  for (std::string l; std::getline(in, l);)
+    rows.push_back(l);
+  ASSERT_EQ(rows.size(), 5001u) << "the header and the 5000 broadcasts of the budget";
+  EXPECT_EQ(rows[0], "t,agent,cause,value");
+  double last = 0.0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const double t = std::strtod(rows[k].c_str(), nullptr);
+    EXPECT_GE(t, last) << "row " << k << " out of order: " << rows[k];
+    last = t;
+  }
+  EXPECT_FALSE(fs::exists(out / "events.csv"));
+  fs::remove_all(out);
+}

@@ -372,6 +372,20 @@ TEST(Interrupt, SigtermDuringARun) {
   expect_interrupted(dir, code, 143, "SIGTERM");
 }
 
+TEST(Interrupt, SigintWithTheEventWriterOnAThread) {
+  const auto dir = scratch();
+  const int code = interrupt_long_run(
+      dir, SIGINT,
+      {"--set", "simulation.t_end=1e6", "--set", "simulation.integrator.exact_linear=false",
+       "--set", "simulation.threads=2"});
+  expect_interrupted(dir, code, 130, "SIGINT");
+  // The event rows handed over before the signal are written whole.
+  const auto ev = lines(dir / "out" / "events.csv.part");
+  ASSERT_GT(ev.size(), 1u);
+  EXPECT_EQ(ev[0], "t,agent,cause,value");
+  EXPECT_EQ(split(ev.back(), ',').size(), 4u) << ev.back();
+}
+
 TEST(Interrupt, SigtermBetweenCallbacks) {
   // The continuous baseline sampled only at 0 and t_end: between them the driver calls nothing
   // of the app but the plants' right-hand sides, where the flag is polled too. Its CSVs stay
@@ -461,6 +475,29 @@ TEST(OutputIntegrity, WriteErrorWhenAFileCannotGrow) {
   EXPECT_EQ(s["status"], "failed");
   EXPECT_EQ(s["exit_code"], 1);
   EXPECT_TRUE(contains(s["reason"].get<std::string>(), "output error")) << s.dump();
+}
+
+TEST(OutputIntegrity, WriteErrorOfTheEventWriterThread) {
+  // With simulation.threads = 2, events.csv is formatted and written by a thread of its own.
+  // Its write error (events.csv of Example 1 is about 200 kB, traces.csv small with one sample
+  // interval) must end the run as the same error does without the thread.
+  for (const char* threads : {"1", "2"}) {
+    const auto dir = scratch();
+    const fs::path out = dir / "out";
+    const Result r = run_with_file_size_limit(
+        {ex1, "--out", out.string(), "-q", "--set", "simulation.output_dt=10", "--set",
+         std::string("simulation.threads=") + threads},
+        dir, 100000);
+    EXPECT_EQ(r.code, 1) << threads << " threads: " << r.err;
+    EXPECT_TRUE(contains(r.err, "output error: cannot write")) << r.err;
+    EXPECT_TRUE(contains(r.err, "events.csv.part")) << r.err;
+    EXPECT_TRUE(contains(r.err, "File too large")) << r.err;
+    expect_nothing_complete(out);
+    const Json s = summary(out);
+    EXPECT_EQ(s["status"], "failed");
+    EXPECT_EQ(s["exit_code"], 1);
+    EXPECT_TRUE(contains(s["reason"].get<std::string>(), "events.csv.part")) << s.dump();
+  }
 }
 
 TEST(OutputIntegrity, WriteErrorAtTheEnd) {
