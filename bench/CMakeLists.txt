@@ -66,6 +66,13 @@ if(TARGET etopt_sim)
                    --sim $<TARGET_FILE:etopt_sim> --n 30 --t-end 0.3 --runs 1)
   set_tests_properties(bench_app_per_kink_smoke PROPERTIES LABELS bench TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "broadcasts match")
+  # app_threads.sh once at a tiny size: etopt_sim's outputs on 1 and 2 threads (the event
+  # writer's thread included) must be the same bytes.
+  add_test(NAME bench_app_threads_smoke
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app_threads.sh --bench $<TARGET_FILE:bench_run>
+                   --sim $<TARGET_FILE:etopt_sim> --n 300 --t-end 0.5 --runs 1)
+  set_tests_properties(bench_app_threads_smoke PROPERTIES LABELS bench TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "outputs identical on 1 and 2 threads")
 endif()
 
 # cache_misses.sh once at a tiny size, where valgrind is installed (it is not a dependency of
