@@ -14,6 +14,8 @@
 #include "config.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
 #include <unistd.h>
 
 namespace etopt_sim {
@@ -190,12 +192,20 @@ EventsCsv::EventsCsv(const std::string& path, const std::vector<std::string>& na
   if (!threaded) return;
   for (std::size_t c = 1; c < kChunks; ++c)
     free_.push_back(c);
+  // SIGINT and SIGTERM stay with the run's thread, which polls their flag (main.cpp): the
+  // writer is started with them blocked, and a signal never interrupts its writes.
+  sigset_t blocked, previous;
+  sigemptyset(&blocked);
+  sigaddset(&blocked, SIGINT);
+  sigaddset(&blocked, SIGTERM);
+  const bool masked = ::pthread_sigmask(SIG_BLOCK, &blocked, &previous) == 0;
   try {
     writer_ = std::thread([this] { work(); });
   } catch (const std::system_error&) {  // no thread to be had: the rows are written in place
     free_.clear();
     chunks_.resize(1);
   }
+  if (masked) ::pthread_sigmask(SIG_SETMASK, &previous, nullptr);
 }
 
 EventsCsv::~EventsCsv() {
