@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
+#include <new>
 #include <set>
 #include <stdexcept>
 #include <system_error>
@@ -179,8 +181,12 @@ void CsvFile::abandon() noexcept {
   file_ = nullptr;
 }
 
-EventsCsv::EventsCsv(const std::string& path, const std::vector<std::string>& names, bool threaded)
-    : file_(path, "t,agent,cause,value") {
+CsvWriter::CsvWriter(const std::string& dir, const std::vector<std::string>& names, bool threaded)
+    : traces_((fs::path(dir) / "traces.csv").string(), "t,agent,x,y,y_tilde,u,e_hat,ebar_hat"),
+      multipliers_((fs::path(dir) / "multipliers.csv").string(), "t,constraint,mu,mu_tilde"),
+      events_((fs::path(dir) / "events.csv").string(), "t,agent,cause,value") {
+  if (names.size() > std::numeric_limits<std::uint32_t>::max())
+    throw std::length_error("etopt_sim: more than 2^32 agents and constraints to name in the CSVs");
   name_end_.reserve(names.size() + 1);
   name_end_.push_back(0);
   for (const auto& s : names) {
@@ -188,7 +194,7 @@ EventsCsv::EventsCsv(const std::string& path, const std::vector<std::string>& na
     name_end_.push_back(names_.size());
   }
   chunks_.resize(threaded ? kChunks : 1);
-  chunk_ = chunks_[0].records.get();
+  chunk_ = chunks_[0].bytes.get();
   if (!threaded) return;
   for (std::size_t c = 1; c < kChunks; ++c)
     free_.push_back(c);
@@ -208,18 +214,43 @@ EventsCsv::EventsCsv(const std::string& path, const std::vector<std::string>& na
   if (masked) ::pthread_sigmask(SIG_SETMASK, &previous, nullptr);
 }
 
-EventsCsv::~EventsCsv() {
+CsvWriter::~CsvWriter() {
   abandon();
 }
 
-void EventsCsv::write(const Record* r, std::size_t k) {
-  for (std::size_t j = 0; j < k; ++j) {
-    file_.field(r[j].t).field(name(r[j].agent)).field(std::string_view(r[j].cause));
-    file_.field(r[j].value).end_row();
+void CsvWriter::write(const unsigned char* p, std::size_t size) {
+  for (const unsigned char* end = p + size; p != end;) {
+    Kind kind;
+    std::memcpy(&kind, p, sizeof kind);  // every record starts with its kind
+    switch (kind) {
+      case Kind::event: {
+        const auto& r = *std::launder(reinterpret_cast<const EventRecord*>(p));
+        events_.field(r.t).field(name(r.name)).field(std::string_view(r.cause));
+        events_.field(r.value).end_row();
+        p += sizeof r;
+        break;
+      }
+      case Kind::trace: {
+        const auto& r = *std::launder(reinterpret_cast<const TraceRecord*>(p));
+        traces_.field(r.t).field(name(r.name));
+        for (const double v : r.v)
+          traces_.field(v);
+        traces_.end_row();
+        p += sizeof r;
+        break;
+      }
+      case Kind::multiplier: {
+        const auto& r = *std::launder(reinterpret_cast<const MultiplierRecord*>(p));
+        multipliers_.field(r.t).field(name(r.name)).field(r.mu).field(r.mu_tilde);
+        multipliers_.end_row();
+        p += sizeof r;
+        break;
+      }
+    }
   }
 }
 
-void EventsCsv::hand_over() {
+void CsvWriter::hand_over() {
   if (!writer_.joinable()) {
     try {
       write(chunk_, fill_);
@@ -239,11 +270,11 @@ void EventsCsv::hand_over() {
   if (error_) std::rethrow_exception(error_);
   current_ = free_.front();
   free_.pop_front();
-  chunk_ = chunks_[current_].records.get();
+  chunk_ = chunks_[current_].bytes.get();
   fill_ = 0;
 }
 
-void EventsCsv::work() {
+void CsvWriter::work() {
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
     wake_writer_.wait(lock, [this] { return !full_.empty() || closing_; });
@@ -252,7 +283,7 @@ void EventsCsv::work() {
     full_.pop_front();
     lock.unlock();
     try {
-      write(chunks_[c].records.get(), chunks_[c].size);
+      write(chunks_[c].bytes.get(), chunks_[c].size);
     } catch (...) {
       lock.lock();
       error_ = std::current_exception();
@@ -266,7 +297,7 @@ void EventsCsv::work() {
   }
 }
 
-void EventsCsv::join() noexcept {
+void CsvWriter::join() noexcept {
   if (!writer_.joinable()) return;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -281,7 +312,7 @@ void EventsCsv::join() noexcept {
   writer_.join();
 }
 
-void EventsCsv::start_sync() {
+void CsvWriter::start_sync() {
   try {
     if (writer_.joinable()) {
       join();
@@ -293,13 +324,46 @@ void EventsCsv::start_sync() {
     }
   } catch (...) {
     if (!error_) error_ = std::current_exception();
-    file_.abandon();
+    traces_.abandon();
+    multipliers_.abandon();
+    events_.abandon();
     throw;
   }
-  file_.start_sync();
+  traces_.start_sync();
+  multipliers_.start_sync();
+  events_.start_sync();
 }
 
-void EventsCsv::abandon() noexcept {
+void CsvWriter::finish() {
+  traces_.finish();
+  multipliers_.finish();
+  events_.finish();
+}
+
+void CsvWriter::publish() {
+  traces_.publish();
+  try {
+    multipliers_.publish();
+  } catch (...) {
+    traces_.unpublish();
+    throw;
+  }
+  try {
+    events_.publish();
+  } catch (...) {
+    multipliers_.unpublish();
+    traces_.unpublish();
+    throw;
+  }
+}
+
+void CsvWriter::unpublish() noexcept {
+  traces_.unpublish();
+  multipliers_.unpublish();
+  events_.unpublish();
+}
+
+void CsvWriter::abandon() noexcept {
   if (writer_.joinable()) {
     join();
   } else if (!error_ && fill_ > 0) {
@@ -309,7 +373,9 @@ void EventsCsv::abandon() noexcept {
     }
   }
   fill_ = 0;
-  file_.abandon();
+  traces_.abandon();
+  multipliers_.abandon();
+  events_.abandon();
 }
 
 const std::vector<std::string>& output_files() {

@@ -8,16 +8,20 @@
 #pragma once
 
 #include <condition_variable>
+#include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <deque>
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <new>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "tree.hpp"
@@ -86,51 +90,87 @@ class CsvFile {
   bool first_ = true;
 };
 
-/// events.csv (t,agent,cause,value): the run hands over each broadcast as a raw record (add(),
-/// a few stores), and the rows are formatted and written in chunks of kChunk records - by a
-/// thread of its own when `threaded` (simulation.threads >= 2: the optimisation layer does not
-/// wait for the number formatting and the kernel's copy of each row, a third of a sparse run's
-/// time at n = 1e4, bench/README.md "etopt_sim's event log on a thread of its own"), else in
-/// place when a chunk fills. The same bytes either way. A write error of the thread is thrown
-/// by the next add() that hands over a chunk, or by start_sync(); it leaves the file .part.
-class EventsCsv {
+/// The run's three CSVs (traces.csv, multipliers.csv, events.csv in dir): the run hands over
+/// each row as a raw record (trace(), multiplier(), event(): a few stores), and the rows are
+/// formatted and written in chunks of 64 KiB - by a thread of its own when `threaded`
+/// (simulation.threads >= 2: the run does not wait for the number formatting and the kernel's
+/// copy of each row, on sparse networks about as much as the broadcast itself; bench/README.md
+/// "etopt_sim on 2 threads"), else in place when a chunk fills. The same bytes either way. A
+/// write error of the thread is thrown by the next call that hands over a chunk, or by
+/// start_sync(); it leaves the files .part.
+class CsvWriter {
  public:
-  /// `names`: the agent ids, then the constraint names (Broadcast::agent indexes them).
-  EventsCsv(const std::string& path, const std::vector<std::string>& names, bool threaded);
-  EventsCsv(const EventsCsv&) = delete;
-  EventsCsv& operator=(const EventsCsv&) = delete;
-  ~EventsCsv();
+  /// `names`: the agent ids, then the constraint names (the rows' indices, Broadcast::agent).
+  CsvWriter(const std::string& dir, const std::vector<std::string>& names, bool threaded);
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+  ~CsvWriter();
 
-  /// One row; `cause` must outlive the file (etopt::to_string's literals).
-  void add(double t, std::size_t agent, const char* cause, double value) {
-    if (fill_ == kChunk) hand_over();
-    chunk_[fill_++] = Record{t, value, cause, agent};
+  /// A traces.csv row: t, agent a's id, x, y, y_tilde, u, e_hat, ebar_hat.
+  void trace(double t, std::size_t a, const double (&v)[6]) {
+    TraceRecord r{Kind::trace, index(a), t, {v[0], v[1], v[2], v[3], v[4], v[5]}};
+    put(r);
   }
-  /// Hands over what is left, waits until every row is written, then CsvFile::start_sync();
-  /// throws OutputError on a write error (the file is abandoned).
+  /// A multipliers.csv row: t, the name of index a (n + l for constraint l), mu, mu_tilde.
+  void multiplier(double t, std::size_t a, double mu, double mu_tilde) {
+    put(MultiplierRecord{Kind::multiplier, index(a), t, mu, mu_tilde});
+  }
+  /// An events.csv row; `cause` must outlive the writer (etopt::to_string's literals).
+  void event(double t, std::size_t a, const char* cause, double value) {
+    put(EventRecord{Kind::event, index(a), t, value, cause});
+  }
+  /// Hands over what is left, waits until every row is written, then CsvFile::start_sync() of
+  /// each file; throws OutputError on a write error (the files are abandoned).
   void start_sync();
-  void finish() { file_.finish(); }
-  void publish() { file_.publish(); }
-  void unpublish() noexcept { file_.unpublish(); }
-  /// Writes the rows handed over so far (unless writing failed) and leaves PATH.part; never
-  /// throws.
+  /// CsvFile::finish() of each file (after start_sync()).
+  void finish();
+  /// Renames the finished files to their final names (all or none).
+  void publish();
+  void unpublish() noexcept;
+  /// Writes the rows handed over so far (unless writing failed) and leaves the .part files;
+  /// never throws.
   void abandon() noexcept;
   bool threaded() const noexcept { return writer_.joinable(); }
 
  private:
-  struct Record {
+  // The records, one after another in a chunk's bytes, each starting with its kind: an event
+  // is 32 bytes (the rows of a sparse run are nearly all events), a sample's trace row 64.
+  enum class Kind : std::uint8_t { trace, multiplier, event };
+  struct EventRecord {
+    Kind kind;
+    std::uint32_t name;
     double t, value;
     const char* cause;
-    std::size_t agent;
   };
-  static constexpr std::size_t kChunk = 2048;  ///< records per chunk (64 KiB)
-  static constexpr std::size_t kChunks = 4;    ///< the run waits when all are full
+  struct TraceRecord {
+    Kind kind;
+    std::uint32_t name;
+    double t, v[6];
+  };
+  struct MultiplierRecord {
+    Kind kind;
+    std::uint32_t name;
+    double t, mu, mu_tilde;
+  };
+  static constexpr std::size_t kChunkBytes = std::size_t{64} << 10;
+  static constexpr std::size_t kChunks = 4;  ///< the run waits when all are full
   struct Chunk {
-    std::unique_ptr<Record[]> records{new Record[kChunk]};
-    std::size_t size = 0;
+    std::unique_ptr<unsigned char[]> bytes{new unsigned char[kChunkBytes]};
+    std::size_t size = 0;  ///< bytes used
   };
+  static std::uint32_t index(std::size_t a) noexcept { return static_cast<std::uint32_t>(a); }
+  template <class R>
+  void put(const R& r) {
+    static_assert(std::is_trivially_copyable_v<R> && std::is_standard_layout_v<R> &&
+                      sizeof(R) % 8 == 0 && alignof(R) <= 8,
+                  "records are packed one after another at multiples of 8 bytes");
+    if (fill_ + sizeof(R) > kChunkBytes) hand_over();
+    new (chunk_ + fill_) R(r);
+    fill_ += sizeof(R);
+  }
   void hand_over();
-  void write(const Record* r, std::size_t k);
+  /// Formats the records in bytes [p, p + size) into their files.
+  void write(const unsigned char* p, std::size_t size);
   void work();
   /// Stops the thread after it has written every chunk handed over (or failed); no throw.
   void join() noexcept;
@@ -138,12 +178,12 @@ class EventsCsv {
     return std::string_view(names_).substr(name_end_[a], name_end_[a + 1] - name_end_[a]);
   }
 
-  CsvFile file_;
+  CsvFile traces_, multipliers_, events_;
   std::string names_;                  ///< every name, one after another: a row reads one line
   std::vector<std::size_t> name_end_;  ///< name a is names_[name_end_[a], name_end_[a + 1])
   std::vector<Chunk> chunks_;
-  Record* chunk_ = nullptr;  ///< the run's chunk: chunks_[current_]
-  std::size_t current_ = 0, fill_ = 0;
+  unsigned char* chunk_ = nullptr;      ///< the run's chunk: chunks_[current_]
+  std::size_t current_ = 0, fill_ = 0;  ///< fill_: the bytes of chunk_ in use
   // The thread's side: chunk indices to write (in order) and free, under mutex_.
   std::thread writer_;
   std::mutex mutex_;

@@ -562,9 +562,7 @@ class Recorder : public etopt::NullObserver {
         driver_(driver),
         options_(options),
         progress_(options.progress && !options.quiet, spec.sim.t_end),
-        traces_((fs::path(dir) / "traces.csv").string(), "t,agent,x,y,y_tilde,u,e_hat,ebar_hat"),
-        multipliers_((fs::path(dir) / "multipliers.csv").string(), "t,constraint,mu,mu_tilde"),
-        events_((fs::path(dir) / "events.csv").string(), names_of(spec), spec.sim.threads >= 2) {}
+        csv_(dir, names_of(spec), spec.sim.threads >= 2) {}
 
   void on_sample(double t, etopt::SampleView& v) {
     poll(t);
@@ -583,17 +581,14 @@ class Recorder : public etopt::NullObserver {
         check(id, "e_hat", s.e_hat, t);
         check(id, "ebar_hat", s.ebar_hat, t);
       }
-      traces_.field(t).field(id);
-      traces_.field(s.x).field(s.y).field(s.y_tilde).field(s.u).field(s.e_hat).field(s.ebar_hat);
-      traces_.end_row();
+      csv_.trace(t, static_cast<std::size_t>(i), {s.x, s.y, s.y_tilde, s.u, s.e_hat, s.ebar_hat});
     }
     for (int l = 0; l < spec_.m(); ++l) {
       const std::string& name = spec_.constraints[static_cast<std::size_t>(l)].name;
       const double mu = v.mu(l), mu_tilde = v.mu_tilde(l);
       check(name, "mu", mu, t);
       check(name, "mu_tilde", mu_tilde, t);
-      multipliers_.field(t).field(name).field(mu).field(mu_tilde);
-      multipliers_.end_row();
+      csv_.multiplier(t, static_cast<std::size_t>(spec_.n() + l), mu, mu_tilde);
     }
     last_t_ = t;
     reached_ = std::max(reached_, t);
@@ -606,7 +601,7 @@ class Recorder : public etopt::NullObserver {
     poll(b.t);
     if (!std::isfinite(b.value))
       check(spec_.name_of(static_cast<int>(b.agent)), "the broadcast value", b.value, b.t);
-    events_.add(b.t, static_cast<std::size_t>(b.agent), etopt::to_string(b.cause), b.value);
+    csv_.event(b.t, static_cast<std::size_t>(b.agent), etopt::to_string(b.cause), b.value);
     reached_ = std::max(reached_, b.t);
     ++broadcasts_;
     if (options_.max_broadcasts && broadcasts_ >= options_.max_broadcasts)
@@ -639,40 +634,15 @@ class Recorder : public etopt::NullObserver {
   /// Flushes, syncs and closes the CSV files (still .part); throws OutputError on a write error.
   void finish() {
     progress_.clear();
-    traces_.start_sync();
-    multipliers_.start_sync();
-    events_.start_sync();
-    traces_.finish();
-    multipliers_.finish();
-    events_.finish();
+    csv_.start_sync();
+    csv_.finish();
   }
   /// Renames the finished files to their final names (all or none).
-  void publish() {
-    traces_.publish();
-    try {
-      multipliers_.publish();
-    } catch (...) {
-      traces_.unpublish();
-      throw;
-    }
-    try {
-      events_.publish();
-    } catch (...) {
-      multipliers_.unpublish();
-      traces_.unpublish();
-      throw;
-    }
-  }
-  void unpublish() noexcept {
-    traces_.unpublish();
-    multipliers_.unpublish();
-    events_.unpublish();
-  }
+  void publish() { csv_.publish(); }
+  void unpublish() noexcept { csv_.unpublish(); }
   void abandon() noexcept {
     progress_.clear();
-    traces_.abandon();
-    multipliers_.abandon();
-    events_.abandon();
+    csv_.abandon();
   }
   double time_reached() const { return reached_; }
   const std::vector<std::string>& warnings() const { return warnings_; }
@@ -685,8 +655,7 @@ class Recorder : public etopt::NullObserver {
   DriverType& driver_;
   RunOptions options_;
   Progress progress_;
-  CsvFile traces_, multipliers_;
-  EventsCsv events_;
+  CsvWriter csv_;  ///< traces.csv, multipliers.csv, events.csv
   std::vector<std::string> warnings_;
   Json scenario_errors_ = Json::array();
   double last_t_ = std::numeric_limits<double>::quiet_NaN();

@@ -398,53 +398,75 @@ TEST(CsvFile, RowsAcrossTheBufferAndAFieldLongerThanItReadBackExactly) {
   fs::remove_all(dir);
 }
 
-// events.csv's writer (EventsCsv): the run hands over raw records in chunks of 2048, and the
-// rows are formatted by a thread of its own (simulation.threads >= 2) or in place. Either way
-// the file must hold every row in order, each number reading back to the same double and each
-// name the one of its index, also for a record count that is not a whole number of chunks.
-TEST(EventsCsv, RowsInOrderOnTheThreadAndInPlace) {
-  const fs::path dir = scratch("events");
-  fs::create_directories(dir);
+// The CSV writer (CsvWriter): the run hands over raw records in chunks of 1024, and the rows
+// are formatted by a thread of its own (simulation.threads >= 2) or in place. Either way each
+// file must hold its rows in order, each number reading back to the same double and each name
+// the one of its index, for rows of the three files interleaved and a record count that is not
+// a whole number of chunks.
+TEST(CsvWriter, RowsInOrderOnTheThreadAndInPlace) {
+  const fs::path dir = scratch("csv_writer");
   std::vector<std::string> names;
   for (int a = 0; a < 37; ++a)
     names.push_back(a % 5 == 0 ? "constraint_with_a_longer_name_" + std::to_string(a)
                                : "a" + std::to_string(a));
-  const int rows = 3 * 2048 + 777;
+  const int rows = 7 * 1024 + 333;
   auto t_of = [](int i) { return i * 1e-3 + 1.0 / 3.0; };
-  auto v_of = [](int i) { return std::sin(i + 0.5) * 1e3; };
+  auto v_of = [](int i, int k) { return std::sin(i + 0.5 + k) * std::pow(10.0, k - 2); };
   const char* causes[] = {"init", "threshold", "sync"};
-  std::string bytes[2];
+  auto name_of = [&](int i) { return names[static_cast<std::size_t>(i % 37)]; };
+  std::string bytes[2][3];
   for (const bool threaded : {false, true}) {
-    const std::string path = (dir / (threaded ? "threaded.csv" : "in_place.csv")).string();
+    const fs::path out = dir / (threaded ? "threaded" : "in_place");
+    fs::create_directories(out);
     {
-      etopt_sim::EventsCsv f(path, names, threaded);
-      EXPECT_EQ(f.threaded(), threaded);
-      for (int i = 0; i < rows; ++i)
-        f.add(t_of(i), static_cast<std::size_t>(i % 37), causes[i % 3], v_of(i));
-      f.start_sync();
-      f.finish();
-      f.publish();
+      etopt_sim::CsvWriter w(out.string(), names, threaded);
+      EXPECT_EQ(w.threaded(), threaded);
+      for (int i = 0; i < rows; ++i) {
+        const auto a = static_cast<std::size_t>(i % 37);
+        if (i % 3 == 0)
+          w.trace(t_of(i), a,
+                  {v_of(i, 0), v_of(i, 1), v_of(i, 2), v_of(i, 3), v_of(i, 4), v_of(i, 5)});
+        else if (i % 3 == 1)
+          w.multiplier(t_of(i), a, v_of(i, 0), v_of(i, 1));
+        else
+          w.event(t_of(i), a, causes[i % 7 % 3], v_of(i, 0));
+      }
+      w.start_sync();
+      w.finish();
+      w.publish();
     }
-    bytes[threaded] = read(path);
-    std::istringstream in(bytes[threaded]);
-    std::string line;
-    ASSERT_TRUE(std::getline(in, line));
-    EXPECT_EQ(line, "t,agent,cause,value");
-    for (int i = 0; i < rows; ++i) {
-      ASSERT_TRUE(std::getline(in, line)) << "row " << i << (threaded ? " (thread)" : "");
-      std::vector<std::string> f;
-      std::stringstream ss(line);
-      for (std::string c; std::getline(ss, c, ',');)
-        f.push_back(c);
-      ASSERT_EQ(f.size(), 4u) << line;
-      EXPECT_EQ(std::strtod(f[0].c_str(), nullptr), t_of(i)) << line;
-      EXPECT_EQ(f[1], names[static_cast<std::size_t>(i % 37)]) << line;
-      EXPECT_EQ(f[2], causes[i % 3]) << line;
-      EXPECT_EQ(std::strtod(f[3].c_str(), nullptr), v_of(i)) << line;
+    const char* files[] = {"traces.csv", "multipliers.csv", "events.csv"};
+    const char* headers[] = {"t,agent,x,y,y_tilde,u,e_hat,ebar_hat", "t,constraint,mu,mu_tilde",
+                             "t,agent,cause,value"};
+    for (int f = 0; f < 3; ++f) {
+      bytes[threaded][f] = read(out / files[f]);
+      std::istringstream in(bytes[threaded][f]);
+      std::string line;
+      ASSERT_TRUE(std::getline(in, line));
+      EXPECT_EQ(line, headers[f]);
+      for (int i = f; i < rows; i += 3) {
+        ASSERT_TRUE(std::getline(in, line)) << files[f] << " row " << i;
+        std::vector<std::string> c;
+        std::stringstream ss(line);
+        for (std::string x; std::getline(ss, x, ',');)
+          c.push_back(x);
+        ASSERT_EQ(c.size(), f == 0 ? 8u : 4u) << line;
+        EXPECT_EQ(std::strtod(c[0].c_str(), nullptr), t_of(i)) << line;
+        EXPECT_EQ(c[1], name_of(i)) << line;
+        if (f == 2) {
+          EXPECT_EQ(c[2], causes[i % 7 % 3]) << line;
+          EXPECT_EQ(std::strtod(c[3].c_str(), nullptr), v_of(i, 0)) << line;
+        } else {
+          for (std::size_t k = 2; k < c.size(); ++k)
+            EXPECT_EQ(std::strtod(c[k].c_str(), nullptr), v_of(i, static_cast<int>(k) - 2)) << line;
+        }
+      }
+      EXPECT_FALSE(std::getline(in, line)) << files[f];
+      EXPECT_FALSE(fs::exists(out / (std::string(files[f]) + ".part")));
     }
-    EXPECT_FALSE(std::getline(in, line));
   }
-  EXPECT_TRUE(bytes[0] == bytes[1]) << "the thread wrote other bytes than the in-place writer";
+  for (int f = 0; f < 3; ++f)
+    EXPECT_TRUE(bytes[0][f] == bytes[1][f]) << "the thread wrote other bytes than in place";
   fs::remove_all(dir);
 }
 
