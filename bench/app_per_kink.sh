@@ -22,23 +22,19 @@
 # for both and for off). Prints the median of each and the per-kink costs in ns.
 set -euo pipefail
 
-repo=$(cd "$(dirname "$0")/.." && pwd)
-bench="$repo/build-bench/bench/bench_run"
-sim="$repo/build-bench/apps/etopt_sim/etopt_sim"
+# shellcheck source=app_common.sh
+source "$(dirname "$0")/app_common.sh"
 n=1000
 t_end=
 plant=cubic
 runs=3
 while [ $# -gt 0 ]; do
   case "$1" in
-    --bench) bench=$2; shift 2 ;;
-    --sim) sim=$2; shift 2 ;;
-    --n) n=$2; shift 2 ;;
-    --t-end) t_end=$2; shift 2 ;;
     --plant) plant=$2; shift 2 ;;
-    --runs) runs=$2; shift 2 ;;
     -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
-    *) echo "app_per_kink.sh: unknown argument $1" >&2; exit 2 ;;
+    *)
+      common_option "$@" || { echo "app_per_kink.sh: unknown argument $1" >&2; exit 2; }
+      shift 2 ;;
   esac
 done
 case "$plant" in
@@ -46,29 +42,12 @@ case "$plant" in
   cubic) lib_plant=(--plant cubic); app_set=() ;;
   *) echo "app_per_kink.sh: --plant $plant: expected linear or cubic" >&2; exit 2 ;;
 esac
-for exe in "$bench" "$sim"; do
-  if [ ! -x "$exe" ]; then
-    echo "app_per_kink.sh: $exe not found; build it first (bench/README.md)" >&2
-    exit 1
-  fi
-done
-
-scratch=$(mktemp -d)
-trap 'rm -rf "$scratch"' EXIT
+require_programs app_per_kink.sh
+make_scratch
 horizon=()
 [ -n "$t_end" ] && horizon=(--t-end "$t_end")
 "$bench" W3 --n "$n" "${horizon[@]}" "${lib_plant[@]}" --physical odeint \
   --write-config "$scratch" > /dev/null
-
-field() {  # key text -> value of key=value
-  tr ' ' '\n' <<< "$2" | sed -n "s/^$1=//p"
-}
-json() {  # key file -> number of "key": number
-  sed -n "s/.*\"$1\": *\([-0-9.eE+]*\).*/\1/p" "$2" | head -1
-}
-median() {  # numbers... -> their median
-  printf '%s\n' "$@" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'
-}
 
 lib_off=() lib_on=() app_off=() app_on=()
 kinks=0

@@ -22,9 +22,8 @@
 # the medians, the ratio of the medians and the median of the rounds' ratios.
 set -euo pipefail
 
-repo=$(cd "$(dirname "$0")/.." && pwd)
-bench="$repo/build-bench/bench/bench_run"
-sim="$repo/build-bench/apps/etopt_sim/etopt_sim"
+# shellcheck source=app_common.sh
+source "$(dirname "$0")/app_common.sh"
 n=10000
 t_end=
 physical=exact
@@ -32,15 +31,12 @@ threads=2
 runs=3
 while [ $# -gt 0 ]; do
   case "$1" in
-    --bench) bench=$2; shift 2 ;;
-    --sim) sim=$2; shift 2 ;;
-    --n) n=$2; shift 2 ;;
-    --t-end) t_end=$2; shift 2 ;;
     --physical) physical=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
-    --runs) runs=$2; shift 2 ;;
     -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
-    *) echo "app_threads.sh: unknown argument $1" >&2; exit 2 ;;
+    *)
+      common_option "$@" || { echo "app_threads.sh: unknown argument $1" >&2; exit 2; }
+      shift 2 ;;
   esac
 done
 case "$physical" in
@@ -51,25 +47,12 @@ esac
 case "$threads" in
   '' | *[!0-9]* | 0 | 1) echo "app_threads.sh: --threads $threads: expected an integer >= 2" >&2; exit 2 ;;
 esac
-for exe in "$bench" "$sim"; do
-  if [ ! -x "$exe" ]; then
-    echo "app_threads.sh: $exe not found; build it first (bench/README.md)" >&2
-    exit 1
-  fi
-done
-
-scratch=$(mktemp -d)
-trap 'rm -rf "$scratch"' EXIT
+require_programs app_threads.sh
+make_scratch
 horizon=()
 [ -n "$t_end" ] && horizon=(--t-end "$t_end")
 "$bench" W3 --n "$n" "${horizon[@]}" --physical exact --write-config "$scratch/w3" > /dev/null
 
-json() {  # key file -> number of "key": number
-  sed -n "s/.*\"$1\": *\([-0-9.eE+]*\).*/\1/p" "$2" | head -1
-}
-median() {  # numbers... -> their median
-  printf '%s\n' "$@" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'
-}
 run_sim() {  # out threads -> wall_seconds
   "$sim" "$scratch/w3/config.yaml" --out "$1" -q --set "simulation.threads=$2" "${app_set[@]}" \
     > /dev/null 2> "$scratch/stderr" || { cat "$scratch/stderr" >&2; exit 1; }
