@@ -588,7 +588,8 @@ class Recorder : public etopt::NullObserver {
       const double mu = v.mu(l), mu_tilde = v.mu_tilde(l);
       check(name, "mu", mu, t);
       check(name, "mu_tilde", mu_tilde, t);
-      csv_.multiplier(t, static_cast<std::size_t>(spec_.n() + l), mu, mu_tilde);
+      csv_.multiplier(t, static_cast<std::size_t>(spec_.n()) + static_cast<std::size_t>(l), mu,
+                      mu_tilde);
     }
     last_t_ = t;
     reached_ = std::max(reached_, t);
@@ -672,7 +673,7 @@ class Recorder : public etopt::NullObserver {
   /// The agent ids, then the constraint names: Broadcast::agent's names.
   static std::vector<std::string> names_of(const Spec& spec) {
     std::vector<std::string> names;
-    names.reserve(static_cast<std::size_t>(spec.n() + spec.m()));
+    names.reserve(static_cast<std::size_t>(spec.n()) + static_cast<std::size_t>(spec.m()));
     for (int a = 0; a < spec.n() + spec.m(); ++a)
       names.push_back(spec.name_of(a));
     return names;
