@@ -182,9 +182,10 @@ void CsvFile::abandon() noexcept {
 }
 
 CsvWriter::CsvWriter(const std::string& dir, const std::vector<std::string>& names, bool threaded)
-    : traces_((fs::path(dir) / "traces.csv").string(), "t,agent,x,y,y_tilde,u,e_hat,ebar_hat"),
-      multipliers_((fs::path(dir) / "multipliers.csv").string(), "t,constraint,mu,mu_tilde"),
-      events_((fs::path(dir) / "events.csv").string(), "t,agent,cause,value") {
+    : files_{
+          CsvFile((fs::path(dir) / "traces.csv").string(), "t,agent,x,y,y_tilde,u,e_hat,ebar_hat"),
+          CsvFile((fs::path(dir) / "multipliers.csv").string(), "t,constraint,mu,mu_tilde"),
+          CsvFile((fs::path(dir) / "events.csv").string(), "t,agent,cause,value")} {
   if (names.size() > std::numeric_limits<std::uint32_t>::max())
     throw std::length_error("etopt_sim: more than 2^32 agents and constraints to name in the CSVs");
   name_end_.reserve(names.size() + 1);
@@ -225,24 +226,24 @@ void CsvWriter::write(const unsigned char* p, std::size_t size) {
     switch (kind) {
       case Kind::event: {
         const auto& r = *std::launder(reinterpret_cast<const EventRecord*>(p));
-        events_.field(r.t).field(name(r.name)).field(std::string_view(r.cause));
-        events_.field(r.value).end_row();
+        CsvFile& f = file(kind);
+        f.field(r.t).field(name(r.name)).field(std::string_view(r.cause)).field(r.value).end_row();
         p += sizeof r;
         break;
       }
       case Kind::trace: {
         const auto& r = *std::launder(reinterpret_cast<const TraceRecord*>(p));
-        traces_.field(r.t).field(name(r.name));
+        CsvFile& f = file(kind);
+        f.field(r.t).field(name(r.name));
         for (const double v : r.v)
-          traces_.field(v);
-        traces_.end_row();
+          f.field(v);
+        f.end_row();
         p += sizeof r;
         break;
       }
       case Kind::multiplier: {
         const auto& r = *std::launder(reinterpret_cast<const MultiplierRecord*>(p));
-        multipliers_.field(r.t).field(name(r.name)).field(r.mu).field(r.mu_tilde);
-        multipliers_.end_row();
+        file(kind).field(r.t).field(name(r.name)).field(r.mu).field(r.mu_tilde).end_row();
         p += sizeof r;
         break;
       }
@@ -250,15 +251,19 @@ void CsvWriter::write(const unsigned char* p, std::size_t size) {
   }
 }
 
+void CsvWriter::write_in_place() {
+  try {
+    write(chunk_, fill_);
+  } catch (...) {
+    error_ = std::current_exception();
+    throw;
+  }
+  fill_ = 0;
+}
+
 void CsvWriter::hand_over() {
   if (!writer_.joinable()) {
-    try {
-      write(chunk_, fill_);
-    } catch (...) {
-      error_ = std::current_exception();
-      throw;
-    }
-    fill_ = 0;
+    write_in_place();
     return;
   }
   std::unique_lock<std::mutex> lock(mutex_);
@@ -312,70 +317,56 @@ void CsvWriter::join() noexcept {
   writer_.join();
 }
 
+void CsvWriter::drain() {
+  if (writer_.joinable())
+    join();
+  else if (!error_ && fill_ > 0)
+    write_in_place();
+  if (error_) std::rethrow_exception(error_);
+}
+
 void CsvWriter::start_sync() {
   try {
-    if (writer_.joinable()) {
-      join();
-      if (error_) std::rethrow_exception(error_);
-    } else if (fill_ > 0) {
-      if (error_) std::rethrow_exception(error_);
-      write(chunk_, fill_);
-      fill_ = 0;
-    }
+    drain();
   } catch (...) {
-    if (!error_) error_ = std::current_exception();
-    traces_.abandon();
-    multipliers_.abandon();
-    events_.abandon();
+    for (auto& f : files_)
+      f.abandon();
     throw;
   }
-  traces_.start_sync();
-  multipliers_.start_sync();
-  events_.start_sync();
+  for (auto& f : files_)
+    f.start_sync();
 }
 
 void CsvWriter::finish() {
-  traces_.finish();
-  multipliers_.finish();
-  events_.finish();
+  for (auto& f : files_)
+    f.finish();
 }
 
 void CsvWriter::publish() {
-  traces_.publish();
+  std::size_t done = 0;
   try {
-    multipliers_.publish();
+    for (; done < files_.size(); ++done)
+      files_[done].publish();
   } catch (...) {
-    traces_.unpublish();
-    throw;
-  }
-  try {
-    events_.publish();
-  } catch (...) {
-    multipliers_.unpublish();
-    traces_.unpublish();
+    while (done > 0)
+      files_[--done].unpublish();
     throw;
   }
 }
 
 void CsvWriter::unpublish() noexcept {
-  traces_.unpublish();
-  multipliers_.unpublish();
-  events_.unpublish();
+  for (auto& f : files_)
+    f.unpublish();
 }
 
 void CsvWriter::abandon() noexcept {
-  if (writer_.joinable()) {
-    join();
-  } else if (!error_ && fill_ > 0) {
-    try {
-      write(chunk_, fill_);
-    } catch (...) {  // abandoned anyway: the file stays .part
-    }
+  try {
+    drain();
+  } catch (...) {  // abandoned anyway: the files stay .part
   }
   fill_ = 0;
-  traces_.abandon();
-  multipliers_.abandon();
-  events_.abandon();
+  for (auto& f : files_)
+    f.abandon();
 }
 
 const std::vector<std::string>& output_files() {

@@ -7,6 +7,7 @@
 // Numbers are written in the shortest form that reads back to the same double.
 #pragma once
 
+#include <array>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
@@ -135,7 +136,7 @@ class CsvWriter {
  private:
   // The records, one after another in a chunk's bytes, each starting with its kind: an event
   // is 32 bytes (the rows of a sparse run are nearly all events), a sample's trace row 64.
-  enum class Kind : std::uint8_t { trace, multiplier, event };
+  enum class Kind : std::uint8_t { trace, multiplier, event };  ///< also the index in files_
   struct EventRecord {
     Kind kind;
     std::uint32_t name;
@@ -169,6 +170,11 @@ class CsvWriter {
     fill_ += sizeof(R);
   }
   void hand_over();
+  /// Writes the run's chunk on this thread (no writer thread); keeps a write error in error_.
+  void write_in_place();
+  /// Every record handed over so far is written (the thread joined); rethrows a write error.
+  void drain();
+  CsvFile& file(Kind k) noexcept { return files_[static_cast<std::size_t>(k)]; }
   /// Formats the records in bytes [p, p + size) into their files.
   void write(const unsigned char* p, std::size_t size);
   void work();
@@ -178,7 +184,7 @@ class CsvWriter {
     return std::string_view(names_).substr(name_end_[a], name_end_[a + 1] - name_end_[a]);
   }
 
-  CsvFile traces_, multipliers_, events_;
+  std::array<CsvFile, 3> files_;       ///< traces.csv, multipliers.csv, events.csv (by Kind)
   std::string names_;                  ///< every name, one after another: a row reads one line
   std::vector<std::size_t> name_end_;  ///< name a is names_[name_end_[a], name_end_[a + 1])
   std::vector<Chunk> chunks_;
