@@ -122,6 +122,10 @@ class Agent {
   double min_interval() const noexcept { return line_.min_interval(); }
   /// Broadcasts at t: y~ := y(t). Returns the value sent.
   double broadcast(double t) noexcept { return line_.broadcast(t); }
+  /// The optimisation-layer line as a whole, and its restoration from such a copy (the
+  /// driver's partitioned loop rolls back the instants it ran ahead).
+  const detail::BroadcastLine<double>& line() const noexcept { return line_; }
+  void restore_line(const detail::BroadcastLine<double>& line) noexcept { line_ = line; }
 
   /// Restarts the optimisation-layer line at (t, y) with zero slope; for drivers that
   /// integrate y elsewhere (the continuous baseline).

@@ -33,14 +33,21 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -171,6 +178,7 @@ template <class Plant, class Observer = LadrcObserver<double>>
 class Driver {
   template <class D>
   friend struct detail::DriverTestAccess;
+  struct Lane;
 
  public:
   using AgentType = Agent<Plant, Observer>;
@@ -255,6 +263,7 @@ class Driver {
           std::to_string(failing) + " of " + std::to_string(n) + " in all; only the first " +
           std::to_string(kListedObserverWarnings) + " are listed)");
     agent_active_.assign(static_cast<std::size_t>(n), 1);
+    plant_failed_.assign(static_cast<std::size_t>(n), 0);
     row_active_.assign(static_cast<std::size_t>(m), 1);
     hot_.assign(static_cast<std::size_t>(n + m), Hot{});
     for (Index l = 0; l < m; ++l)
@@ -263,7 +272,7 @@ class Driver {
       refresh_grad_coef(i);
     for (Index a = 0; a < n + m; ++a)
       hot_[static_cast<std::size_t>(a)].trigger = trigger_.local(a);
-    sort_unique_ = detail::SweepSort(static_cast<std::size_t>(n + m));
+    serial_.sort = detail::SweepSort(static_cast<std::size_t>(n + m));
     batch_sort_ = detail::SweepSort(static_cast<std::size_t>(n));
     batch_slot_.assign(static_cast<std::size_t>(n), 0);
     agent_kink_budget_ = std::min<std::size_t>(options_.agent_kink_budget, 65535);
@@ -351,6 +360,7 @@ class Driver {
     View view(*this);
     const detail::Grid grid(output_dt);
     std::size_t k = first_sample_index(grid);
+    if (partition_ready() && split_begin()) run_partitioned(t_end, grid, k, view, obs);
     for (;;) {
       const double ts = sample_time(k, grid, t_end);
       const double t_ev = next_event_time();
@@ -765,6 +775,7 @@ class Driver {
       topo_.entries[fill[i]++] = {static_cast<Index>(l), c};
     });
     d_ = problem_.d();
+    split_planned_ = false;
   }
 
   double residual_exact(Index l) const {
@@ -840,6 +851,10 @@ class Driver {
       // an append at its end, instead of the agent's own queue (a cold heap block per kink at
       // n = 1e5); the batches group the log by agent on a worker (group_batch()).
       ag.set_line_rate(t, r);
+      if (split_on_) {  // the partitioned loop: the log of the lane whose plant it is
+        log_lane_kink(a, t, r);
+        return true;
+      }
       auto& h = join_batch(a);
       ++h.kinks;
       kink_log_.push_back(LoggedKink{{t, ag.y(t), r}, static_cast<std::uint32_t>(a)});
@@ -849,6 +864,11 @@ class Driver {
     auto& v = virt_[static_cast<std::size_t>(a - n())];
     if (v.rate() != r) v.set_rate(t, r);
     return false;
+  }
+  /// (Out of line: set_rate() stays small enough for the serial loop to inline it.)
+  [[gnu::noinline]] void log_lane_kink(Index a, double t, double r) {
+    lanes_[lane_of_plant(a)].kink_log.push_back(
+        LoggedKink{{t, agents_[static_cast<std::size_t>(a)].y(t), r}, static_cast<std::uint32_t>(a)});
   }
   double broadcast(Index a, double t) {
     double v;
@@ -962,9 +982,47 @@ class Driver {
     // One batch for both: `agents` join the agents with logged kinks (with none of their own).
     for (Index a : agents)
       join_batch(a);
-    if (phys_dirty_.empty()) return;
-    start_batch(t, true);
-    finish_batch();
+    if (!phys_dirty_.empty()) {
+      start_batch(t, true);
+      finish_batch();
+    }
+    surface_plant_failure();
+  }
+
+  /// A plant that fails inside a batch (on any thread) is marked and skipped by later batches;
+  /// its failure is kept and thrown at the next catch-up (a sample, a timed change, t_end). Of
+  /// several, the earliest in simulated time (then by name and message) is the one thrown, so
+  /// that neither the batches' sizes nor the thread count nor the partitioned loop change which
+  /// failure a run reports, nor after which broadcasts and samples.
+  void fail_plant(Index a, std::exception_ptr e) {
+    plant_failed_[static_cast<std::size_t>(a)] = 1;
+    std::lock_guard<std::mutex> lock(*plant_failure_mutex_);
+    keep_failure(std::move(e));
+  }
+  void keep_failure(std::exception_ptr e) {
+    auto rank = [](const std::exception_ptr& p) {
+      try {
+        std::rethrow_exception(p);
+      } catch (const numerical_failure& f) {
+        return std::make_tuple(f.time(), std::string(f.who()), std::string(f.what()));
+      } catch (const std::exception& x) {
+        return std::make_tuple(-std::numeric_limits<double>::infinity(), std::string(),
+                               std::string(x.what()));
+      } catch (...) {
+        return std::make_tuple(-std::numeric_limits<double>::infinity(), std::string(),
+                               std::string());
+      }
+    };
+    if (!plant_failure_ || rank(e) < rank(plant_failure_)) plant_failure_ = std::move(e);
+  }
+  void surface_plant_failure() {
+    if (!plant_failure_) return;
+    std::exception_ptr e;
+    std::swap(e, plant_failure_);
+    std::rethrow_exception(e);
+  }
+  bool plant_failed(Index a) const noexcept {
+    return plant_failed_[static_cast<std::size_t>(a)] != 0;
   }
 
   /// Puts real agent a on the next batch's list (phys_dirty_) unless it is there already, with
@@ -998,7 +1056,7 @@ class Driver {
     batch_agents_.clear();
     phys_dirty_.swap(batch_agents_);
     // A new count for every real agent (a constraint's record holds its update count there).
-    next_id(
+    next_id(serial_, 
         kink_epoch_, [](auto& h) { h.per.kink_epoch = 0; }, static_cast<std::size_t>(n()));
     batch_t_ = t;
     batch_to_t_ = to_t;
@@ -1029,11 +1087,17 @@ class Driver {
     if (k + 8 < count) agents_[static_cast<std::size_t>(batch_agents_[k + 8])].prefetch_physical();
     if (k + 4 < count) agents_[static_cast<std::size_t>(batch_agents_[k + 4])].prefetch_boxed();
     const auto* kinks = batch_grouped_.get();
-    auto& agent = agents_[static_cast<std::size_t>(batch_agents_[k])];
-    if (batch_to_t_)
-      agent.advance_through(kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1], batch_t_);
-    else
-      agent.apply_kinks(kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1]);
+    const Index a = batch_agents_[k];
+    if (plant_failed(a)) return;
+    auto& agent = agents_[static_cast<std::size_t>(a)];
+    try {
+      if (batch_to_t_)
+        agent.advance_through(kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1], batch_t_);
+      else
+        agent.apply_kinks(kinks + batch_offsets_[k], kinks + batch_offsets_[k + 1]);
+    } catch (...) {
+      fail_plant(a, std::current_exception());
+    }
   }
   /// Part r of a dense batch: the kinks of agents [n r / P, n (r + 1) / P) in log order, then
   /// (if batch_to_t_) those of the batch's agents to batch_t_ - per agent the operations of a
@@ -1043,12 +1107,20 @@ class Driver {
     const auto lo = static_cast<std::uint32_t>(n() * rr / parts);
     const auto hi = static_cast<std::uint32_t>(n() * (rr + 1) / parts);
     for (const auto& e : batch_log_)
-      if (e.agent - lo < hi - lo) agents_[e.agent].apply_kinks(&e.kink, &e.kink + 1);
+      if (e.agent - lo < hi - lo && !plant_failed(e.agent)) try {
+          agents_[e.agent].apply_kinks(&e.kink, &e.kink + 1);
+        } catch (...) {
+          fail_plant(e.agent, std::current_exception());
+        }
     if (!batch_to_t_) return;
     const auto first = std::lower_bound(batch_agents_.begin(), batch_agents_.end(), Index{lo});
     const auto last = std::lower_bound(first, batch_agents_.end(), Index{hi});
     for (auto it = first; it != last; ++it)  // (nothing is queued on the agents themselves)
-      agents_[static_cast<std::size_t>(*it)].advance_to(batch_t_);
+      if (!plant_failed(*it)) try {
+          agents_[static_cast<std::size_t>(*it)].advance_to(batch_t_);
+        } catch (...) {
+          fail_plant(*it, std::current_exception());
+        }
   }
   /// The batch's prologue (on a worker, or here without workers): its agents in memory order
   /// (fewer cache misses), and the log's kinks grouped by agent in that order, each agent's
@@ -1341,27 +1413,36 @@ class Driver {
     schedule_after_global(T);
   }
 
-  /// Advances a 32-bit instant / round id; before it would wrap, the records' fields that hold
-  /// old ids are cleared and the count restarts at 1 (once per 2^32 - 1 instants or rounds).
+  /// Advances a 32-bit instant / round id of lane L by its step; before it would pass
+  /// id_limit_, the records' fields that hold old ids are cleared and the count restarts at the
+  /// lane's base (once per ~2^32 / step instants or rounds). A lane's ids keep its parity
+  /// (Lane::step), so that lanes running side by side never meet each other's ids in a record.
   template <class Clear>
-  void next_id(std::uint32_t& id, Clear clear) {
-    next_id(id, clear, hot_.size());
+  void next_id(const Lane& L, std::uint32_t& id, Clear clear) {
+    next_id(L, id, clear, hot_.size());
   }
   /// The same, clearing only the first `records` records.
   template <class Clear>
-  void next_id(std::uint32_t& id, Clear clear, std::size_t records) {
-    if (id == id_limit_) {
+  void next_id(const Lane& L, std::uint32_t& id, Clear clear, std::size_t records) {
+    if (id > id_limit_ - L.step) {
       for (auto h = hot_.begin(), end = h + static_cast<std::ptrdiff_t>(records); h != end; ++h)
         clear(*h);
-      id = 0;
+      id = L.base;
     }
-    ++id;
+    id += L.step;
   }
-  /// Appends a to list unless it is marked already; true if it was not.
-  bool mark(std::vector<Index>& list, Index a) {
+  /// next_id() for instant_in(): a lane on its own thread (spec) may not clear the records, so
+  /// an id that would restart ends its phase instead (BorderHit; restart_ids() follows).
+  template <class Clear>
+  void lane_id(const Lane& L, std::uint32_t& id, Clear clear, bool spec) {
+    if (spec && id > id_limit_ - 2 * L.step) throw BorderHit{};
+    next_id(L, id, clear);
+  }
+  /// Appends a to list unless it is marked already in L's round; true if it was not.
+  bool mark(const Lane& L, std::vector<Index>& list, Index a) {
     auto& stamp = hot_[static_cast<std::size_t>(a)].stamp;
-    if (stamp == stamp_id_) return false;
-    stamp = stamp_id_;
+    if (stamp == L.stamp_id) return false;
+    stamp = L.stamp_id;
     list.push_back(a);
     return true;
   }
@@ -1369,121 +1450,569 @@ class Driver {
   /// broadcasts only. A candidate can lack one only where C is not compatible with the graph
   /// (incompatible_): a member of a broadcaster's row that is not its neighbour, whose rate
   /// changed through the row's residual; with a compatible C every candidate is a neighbour.
-  bool heard(Index a) const {
+  bool heard(const Lane& L, Index a) const {
     for (const Index b : topo_.neighbours(static_cast<std::size_t>(a)))
-      if (hot_[static_cast<std::size_t>(b)].fired == instant_id_) return true;
+      if (hot_[static_cast<std::size_t>(b)].fired == L.instant_id) return true;
     return false;
   }
-  void touch(Index a) {
+  void touch(Lane& L, Index a) {
     auto& touched = hot_[static_cast<std::size_t>(a)].touched;
-    if (touched == instant_id_) return;
-    touched = instant_id_;
-    touched_.push_back(a);
+    if (touched == L.instant_id) return;
+    touched = L.instant_id;
+    L.touched.push_back(a);
   }
 
   /// One broadcast instant of the threshold family with its cascade (ALGORITHM.md 4.1).
   template <class Obs>
   void instant(double T, Obs& obs) {
-    next_id(instant_id_, [](auto& h) { h.fired = h.touched = 0; });
+    instant_in<false>(serial_, queue_, T, obs);
+  }
+
+  /// instant_in()'s rounds from its popped agents (L.firing) to its fixed point; separate from
+  /// the queue's parts so that one copy serves the serial loop and the partitioned loop's
+  /// instants on the whole queue.
+  template <bool Spec, class Obs>
+  void cascade(Lane& L, double T, Obs& obs) {
     const Index nn = n();
     const double tol = options_.event_tol;
-    firing_.clear();
-    touched_.clear();
-    // Every agent due by T + tol: one by one while few (sparse problems: one or two per
-    // instant), the rest at once (uniform gamma: all of them), in no particular order.
-    while (firing_.size() < kFewPops && !queue_.empty() && queue_.top_key() <= T + tol)
-      firing_.push_back(static_cast<Index>(topo_.id(queue_.pop())));
-    const std::size_t popped = firing_.size();
-    queue_.pop_upto(T + tol, firing_);
-    if (!topo_.identity())
-      for (std::size_t k = popped; k < firing_.size(); ++k)
-        firing_[k] = static_cast<Index>(topo_.id(static_cast<std::size_t>(firing_[k])));
-    for (Index a : firing_)
+    auto& firing = L.firing;
+    for (Index a : firing)
       hot_[static_cast<std::size_t>(a)].cause = BroadcastCause::threshold;
-    sort_unique_(firing_);
+    L.sort(firing);
     int round = 0;
-    while (!firing_.empty()) {
+    while (!firing.empty()) {
       ++round;
       if (round > n() + m() + 1)
         throw numerical_failure("cascade did not terminate at t = " + num(T), "driver", T);
-      deltas_.clear();
-      for (Index a : firing_) {
+      L.deltas.clear();
+      for (Index a : firing) {
         const double old = a < nn ? agents_[static_cast<std::size_t>(a)].tilde()
                                   : virt_[static_cast<std::size_t>(a - nn)].tilde();
         const double v = broadcast(a, T);
-        deltas_.push_back(v - old);
+        L.deltas.push_back(v - old);
         // Residuals follow each broadcast at once: an exact recompute in update_residual reads
         // every member's y~, so it must not see values whose deltas are still to be added.
         if (a < nn && v != old)
-          for (const auto& e : cols(a))
+          for (const auto& e : cols(a)) {
+            if constexpr (Spec) save(L, nn + e.index);
             update_residual(e.index, e.coef * (v - old));
-        hot_[static_cast<std::size_t>(a)].fired = instant_id_;
-        touch(a);
-        obs.on_broadcast(
-            Broadcast{T, a, a >= nn, hot_[static_cast<std::size_t>(a)].cause, v, round});
+          }
+        hot_[static_cast<std::size_t>(a)].fired = L.instant_id;
+        touch(L, a);
+        const Broadcast b{T, a, a >= nn, hot_[static_cast<std::size_t>(a)].cause, v, round};
+        if constexpr (Spec)
+          L.events.push_back(b);
+        else
+          obs.on_broadcast(b);
       }
       // Propagate the new broadcast values into residuals and rates.
-      next_id(stamp_id_, [](auto& h) { h.stamp = 0; });
-      dirty_.clear();
-      for (std::size_t k = 0; k < firing_.size(); ++k) {
-        const Index a = firing_[k];
-        const double d = deltas_[k];
+      lane_id(L, L.stamp_id, [](auto& h) { h.stamp = 0; }, Spec);
+      auto& dirty = L.dirty;
+      dirty.clear();
+      auto mark_dirty = [&](Index x) {
+        if constexpr (Spec) need(L, x);
+        return mark(L, dirty, x);
+      };
+      for (std::size_t k = 0; k < firing.size(); ++k) {
+        const Index a = firing[k];
+        const double d = L.deltas[k];
         if (d == 0.0) continue;
         if (a < nn) {
-          mark(dirty_, a);
+          mark_dirty(a);
           // A row marked already in this round had its members marked with it (only this
           // branch marks rows): a dense row is walked once per round, not once per member that
           // broadcast (W4: O(n) per instant instead of O(n) per broadcast).
           for (const auto& e : cols(a))
-            if (mark(dirty_, nn + e.index) && augmented())
+            if (mark_dirty(nn + e.index) && augmented())
               for (const auto& f : rows(e.index))
-                mark(dirty_, f.index);
+                mark_dirty(f.index);
         } else {
           for (const auto& f : rows(a - nn))
-            mark(dirty_, f.index);
+            mark_dirty(f.index);
         }
       }
       std::size_t kinks = 0;
-      for (Index a : dirty_) {
+      for (Index a : dirty) {
+        if constexpr (Spec) save(L, a);
         const double r = a < nn ? compute_g(a) : resid(a - nn);
         kinks += set_rate(a, T, r);
-        touch(a);
+        touch(L, a);
       }
-      kinks_ += kinks;
+      if constexpr (Spec)
+        L.kinks += kinks;
+      else
+        kinks_ += kinks;
       // Candidates of the next round: rate changed, or a G^a-neighbour broadcast now.
-      candidates_ = dirty_;
-      for (Index a : firing_)
-        for (const Index b : topo_.neighbours(static_cast<std::size_t>(a)))
-          mark(candidates_, b);
-      next_.clear();
-      for (Index c : candidates_) {
-        auto& h = hot_[static_cast<std::size_t>(c)];
-        if (h.fired == instant_id_ || !active(c)) continue;
-        const double s = rate_of(c);
-        if (trigger_.fires(h.trigger, error_of(c, T), s) ||
-            trigger_.fires(h.trigger, error_of(c, T + tol), s)) {
-          h.cause = BroadcastCause::threshold;
-          next_.push_back(c);
-        } else if (trigger_.sync_fires(h.trigger, T - last_of(c), tol) &&
-                   (!incompatible_ || heard(c))) {
-          h.cause = BroadcastCause::sync;
-          next_.push_back(c);
+      L.candidates = dirty;
+      for (Index a : firing)
+        for (const Index b : topo_.neighbours(static_cast<std::size_t>(a))) {
+          if constexpr (Spec) need(L, static_cast<Index>(b));
+          mark(L, L.candidates, b);
         }
+      L.next.clear();
+      for (Index c : L.candidates) {
+        auto& h = hot_[static_cast<std::size_t>(c)];
+        if (h.fired == L.instant_id || !active(c)) continue;
+        const double s = rate_of(c);
+        BroadcastCause cause;
+        if (trigger_.fires(h.trigger, error_of(c, T), s) ||
+            trigger_.fires(h.trigger, error_of(c, T + tol), s))
+          cause = BroadcastCause::threshold;
+        else if (trigger_.sync_fires(h.trigger, T - last_of(c), tol) &&
+                 (!incompatible_ || heard(L, c)))
+          cause = BroadcastCause::sync;
+        else
+          continue;
+        if constexpr (Spec) save(L, c);
+        h.cause = cause;
+        L.next.push_back(c);
       }
-      sort_unique_(next_);
-      firing_.swap(next_);
+      L.sort(L.next);
+      firing.swap(L.next);
     }
+  }
+
+  /// instant() on lane L with queue q (the whole queue_, or the partitioned loop's Split). With
+  /// Spec (a lane of the partitioned loop, on its own thread): every id it is about to write is
+  /// saved first (Lane::undo), so that the instant can be rolled back; an id outside the lane's
+  /// interior throws BorderHit before anything of it is read or written; broadcasts go to
+  /// L.events instead of obs; kinks are counted in L.kinks.
+  template <bool Spec, class Queue, class Obs>
+  void instant_in(Lane& L, Queue& q, double T, Obs& obs) {
+    lane_id(L, L.instant_id, [](auto& h) { h.fired = h.touched = 0; }, Spec);
+    const double tol = options_.event_tol;
+    auto& firing = L.firing;
+    firing.clear();
+    L.touched.clear();
+    if constexpr (Spec) {
+      // One by one, each saved before its key goes (its slot is in the lane's interior).
+      while (!q.empty() && q.top_key() <= T + tol) {
+        const auto a = static_cast<Index>(topo_.id(L.base_slot + q.top()));
+        save(L, a);
+        q.pop();
+        firing.push_back(a);
+      }
+    } else {
+      // Every agent due by T + tol: one by one while few (sparse problems: one or two per
+      // instant), the rest at once (uniform gamma: all of them), in no particular order.
+      while (firing.size() < kFewPops && !q.empty() && q.top_key() <= T + tol)
+        firing.push_back(static_cast<Index>(topo_.id(q.pop())));
+      const std::size_t popped = firing.size();
+      q.pop_upto(T + tol, firing);
+      if (!topo_.identity())
+        for (std::size_t k = popped; k < firing.size(); ++k)
+          firing[k] = static_cast<Index>(topo_.id(static_cast<std::size_t>(firing[k])));
+    }
+    cascade<Spec>(L, T, obs);
     // The touched agents' next instants: one by one while few, else into the queue at once.
-    const bool at_once = queue_.bulk(touched_.size());
-    rescheduled_.clear();
-    for (Index a : touched_) {
+    if constexpr (Spec) {
+      for (Index a : L.touched)
+        q.set(queue_slot(a) - L.base_slot, next_key(a, T));
+      return;
+    }
+    const bool at_once = q.bulk(L.touched.size());
+    L.rescheduled.clear();
+    for (Index a : L.touched) {
       const double t = next_key(a, T);
       if (at_once)
-        rescheduled_.emplace_back(static_cast<Index>(queue_slot(a)), t);
+        L.rescheduled.emplace_back(static_cast<Index>(queue_slot(a)), t);
       else
-        queue_.set(queue_slot(a), t);
+        q.set(queue_slot(a), t);
     }
-    if (at_once) queue_.update_all(rescheduled_);
+    if (at_once) q.update_all(L.rescheduled);
+  }
+
+  // ---- the partitioned loop ------------------------------------------------------------------
+  // With threads >= 2 on a problem that splits (threshold family, compatible C, no timed
+  // changes left, physical layer off), the slots are cut in two lanes' interiors and a zone
+  // between them (split_plan()). Each lane runs its interior's instants on its own thread,
+  // ahead of the other, saving what it writes; an instant that would reach an id outside its
+  // interior (a border instant) is rolled back and ends the lane's phase. Then settle() rolls
+  // back every instant that the serial loop would not have run as it was - after the other
+  // lane's next instant or border (within event_tol), or within event_tol of an instant of the
+  // other lane (the serial loop merges those into one) - commit() hands the rest to the
+  // observer in time order, and one instant runs on the whole queue (the border instant, a
+  // merged one, or simply the next). Results are the serial loop's, bit for bit: a lane's
+  // instants read and write only its own lane's records, and the serial loop runs the
+  // committed instants of one lane in the same order with the same keys.
+
+  /// Thrown by a lane's instant (Spec) that reaches an id outside the lane's interior, or that
+  /// would need its ids restarted (only the serial side may clear them).
+  struct BorderHit {};
+  void need(const Lane& L, Index a) const {
+    if (queue_slot(a) - L.base_slot >= L.end_slot - L.base_slot) throw BorderHit{};
+  }
+  detail::BroadcastLine<double> line_of(Index a) const {
+    if (a < n()) return agents_[static_cast<std::size_t>(a)].line();
+    return virt_[static_cast<std::size_t>(a - n())];
+  }
+  /// Saves id a's record, line and key before lane L's instant first writes it.
+  void save(Lane& L, Index a) {
+    need(L, a);
+    auto& h = hot_[static_cast<std::size_t>(a)];
+    if (h.touched == L.instant_id) return;
+    L.undo.push_back({h, line_of(a), L.queue->key(queue_slot(a) - L.base_slot), a});
+    h.touched = L.instant_id;
+    L.touched.push_back(a);
+  }
+  /// Rolls lane L back to before its instant ran[keep] (nothing if it ran fewer).
+  void roll_back(Lane& L, std::size_t keep) {
+    if (keep >= L.ran.size()) return;
+    const auto& r = L.ran[keep];
+    for (std::size_t u = L.undo.size(); u-- > r.undo;) {
+      const auto& s = L.undo[u];
+      hot_[static_cast<std::size_t>(s.id)] = s.hot;
+      if (s.id < n())
+        agents_[static_cast<std::size_t>(s.id)].restore_line(s.line);
+      else
+        static_cast<detail::BroadcastLine<double>&>(virt_[static_cast<std::size_t>(s.id - n())]) =
+            s.line;
+      L.queue->set(queue_slot(s.id) - L.base_slot, s.key);
+    }
+    L.undo.resize(r.undo);
+    L.events.resize(r.events);
+    L.kinks = r.kinks;
+    L.kink_log.resize(r.kink_log);
+    L.ran.resize(keep);
+  }
+  /// Rolls L back to before its first instant at or after t.
+  void roll_back_from(Lane& L, double t) {
+    const auto it = std::lower_bound(L.ran.begin(), L.ran.end(), t,
+                                     [](const typename Lane::Ran& r, double x) { return r.t < x; });
+    roll_back(L, static_cast<std::size_t>(it - L.ran.begin()));
+  }
+
+  /// The whole queue of the partitioned loop as instant_in<false> uses it: the two interiors'
+  /// and the zone's queues, by slot.
+  struct Split {
+    /// Lane 0's interior, the zone, lane 1's interior; each on cache lines of its own (the
+    /// lanes write theirs while both read the zone's).
+    struct alignas(64) Part : detail::EventTree {
+      using detail::EventTree::EventTree;
+      Part() = default;
+      explicit Part(detail::EventTree t) : detail::EventTree(std::move(t)) {}
+    };
+    Part part[3];
+    std::size_t first[4] = {0, 0, 0, 0};  ///< part k holds slots [first[k], first[k + 1])
+    int of(std::size_t s) const noexcept { return s < first[1] ? 0 : s < first[2] ? 1 : 2; }
+    int best() const noexcept {
+      int k = 0;
+      for (int j = 1; j < 3; ++j)
+        if (part[j].top_key() < part[k].top_key()) k = j;
+      return k;
+    }
+    bool empty() const noexcept { return part[0].empty() && part[1].empty() && part[2].empty(); }
+    double top_key() const noexcept { return part[best()].top_key(); }
+    std::size_t pop() {
+      const int k = best();
+      return first[k] + part[k].pop();
+    }
+    template <class Id>
+    void pop_upto(double x, std::vector<Id>& out) {
+      for (int k = 0; k < 3; ++k)
+        while (!part[k].empty() && part[k].top_key() <= x)
+          out.push_back(static_cast<Id>(first[k] + part[k].pop()));
+    }
+    bool bulk(std::size_t) const noexcept { return false; }
+    void set(std::size_t s, double key) {
+      const int k = of(s);
+      part[k].set(s - first[k], key);
+    }
+    template <class Item>
+    void update_all(const std::vector<Item>& items) {
+      for (const auto& it : items)
+        set(static_cast<std::size_t>(it.id), it.key);
+    }
+  };
+
+  /// Where the slots split (first[1], first[2]; 0, 0 if the problem does not split usefully):
+  /// a slot is in a lane's interior if everything its instants can read or write - its own
+  /// record, its G^a-neighbours, its constraints and their members (a real agent), its members
+  /// (a constraint) - lies on its side of the middle slot; each interior reaches from its end
+  /// of the slots to its first slot that is not.
+  std::pair<std::size_t, std::size_t> split_plan() const {
+    const std::size_t N = static_cast<std::size_t>(n() + m()), mid = N / 2;
+    std::size_t lo = mid, hi = mid;  // the zone [lo, hi)
+    for (Index a = 0; a < n() + m(); ++a) {
+      const std::size_t s = queue_slot(a);
+      std::size_t smin = s, smax = s;
+      auto take = [&](Index b) {
+        const std::size_t t = queue_slot(b);
+        smin = std::min(smin, t);
+        smax = std::max(smax, t);
+      };
+      for (const Index b : topo_.neighbours(static_cast<std::size_t>(a)))
+        take(b);
+      if (a < n()) {
+        for (const auto& e : cols(a)) {
+          take(n() + e.index);
+          for (const auto& f : rows(e.index))
+            take(f.index);
+        }
+      } else {
+        for (const auto& f : rows(a - n()))
+          take(f.index);
+      }
+      if (s < mid && smax >= mid) lo = std::min(lo, s);
+      if (s >= mid && smin < mid) hi = std::max(hi, s + 1);
+    }
+    if (4 * lo < N || 4 * (N - hi) < N) return {0, 0};
+    return {lo, hi};
+  }
+  bool partition_ready() const {
+    return pool_->threads() >= 2 && trigger_.uses_threshold_family() && !incompatible_ &&
+           next_scenario_ >= scenario_.size() &&
+           n() + m() >= kMinPartition;
+  }
+
+  /// Lane k's phase: its interior's instants in time order while they come before `limit`
+  /// (inclusive, as the serial loop's t_end and samples), more than event_tol before the zone's
+  /// next instant and before the other lane's stop, at most kLaneInstants of them.
+  void run_lane(std::size_t k, double limit) {
+    Lane& L = lanes_[k];
+    const double tol = options_.event_tol;
+    const double zone = split_.part[1].top_key();
+    NullObserver none;
+    L.stopped = std::numeric_limits<double>::infinity();
+    if (batch_now_) lane_batch(L);
+    while (!L.queue->empty() && L.ran.size() < kLaneInstants) {
+      const double T = L.queue->top_key();
+      if (T > limit || !(T + tol < zone)) break;
+      if (lane_stop_[1 - k].load(std::memory_order_relaxed) <= T + tol) break;
+      L.ran.push_back({T, L.undo.size(), L.events.size(), L.kinks, L.kink_log.size()});
+      try {
+        instant_in<true>(L, *L.queue, T, none);
+      } catch (...) {
+        // A border instant, a failure (the instant on the whole queue repeats it, then it is
+        // the serial loop's), or ids to restart: not this lane's to run.
+        roll_back(L, L.ran.size() - 1);
+        L.stopped = T;
+        lane_stop_[k].store(T, std::memory_order_relaxed);
+        break;
+      }
+    }
+  }
+  std::size_t lane_of_plant(Index a) const noexcept { return a < lanes_[1].plant_lo ? 0 : 1; }
+  /// Lane L's committed kinks (all of its log: only called between phases) through its plants,
+  /// grouped by plant as start_batch()'s batches are, on the lane's thread; each plant is left
+  /// at its last kink.
+  void lane_batch(Lane& L) {
+    if (L.kink_log.empty()) return;
+    const auto lo = static_cast<std::size_t>(L.plant_lo);
+    const auto count = static_cast<std::size_t>(L.plant_hi - L.plant_lo);
+    auto& off = L.kink_offsets;
+    off.assign(count + 1, 0);
+    for (const auto& e : L.kink_log)
+      ++off[e.agent - lo + 1];
+    L.plants.clear();
+    for (std::size_t k = 0; k < count; ++k) {
+      if (off[k + 1] != 0) L.plants.push_back(static_cast<Index>(lo + k));
+      off[k + 1] += off[k];
+    }
+    L.grouped.resize(L.kink_log.size());
+    for (const auto& e : L.kink_log)  // off[k] ends as plant k's end
+      L.grouped[off[e.agent - lo]++] = e.kink;
+    const std::size_t p = L.plants.size();
+    for (std::size_t k = 0; k < p; ++k) {
+      if (k + 8 < p) agents_[static_cast<std::size_t>(L.plants[k + 8])].prefetch_physical();
+      if (k + 4 < p) agents_[static_cast<std::size_t>(L.plants[k + 4])].prefetch_boxed();
+      const Index a = L.plants[k];
+      if (plant_failed(a)) continue;
+      const std::size_t i = static_cast<std::size_t>(a) - lo;
+      const auto* first = L.grouped.data() + (i == 0 ? 0 : off[i - 1]);
+      const auto* last = L.grouped.data() + off[i];
+      try {
+        agents_[static_cast<std::size_t>(a)].apply_kinks(first, last);
+      } catch (...) {
+        fail_plant(a, std::current_exception());
+      }
+    }
+    L.kink_log.clear();
+  }
+  /// Both lanes' logs through their plants, side by side (before a catch-up, at the end).
+  void lane_batches() {
+    if (!options_.physical) return;
+    pool_->parallel_for(2, [this](std::size_t k) { lane_batch(lanes_[k]); });
+  }
+  /// After a phase: rolls back, in both lanes, every instant from the first one that the serial
+  /// loop would not have run as the lane did (its own next instant or another lane's within
+  /// event_tol of it), until none is left.
+  void settle() {
+    const double tol = options_.event_tol;
+    for (;;) {
+      double b = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 2; ++k) {
+        const auto& mine = lanes_[k].ran;
+        const Lane& other = lanes_[1 - k];
+        const double next = other.queue->top_key();  // +inf if empty
+        for (const auto& r : mine)
+          if (r.t + tol >= next) {
+            b = std::min(b, r.t);
+            break;
+          }
+      }
+      const auto &A = lanes_[0].ran, &B = lanes_[1].ran;
+      for (std::size_t i = 0, j = 0; i < A.size(); ++i) {
+        while (j < B.size() && B[j].t < A[i].t - tol)
+          ++j;
+        if (j < B.size() && B[j].t <= A[i].t + tol) {
+          b = std::min({b, A[i].t, B[j].t});
+          break;
+        }
+      }
+      if (!(b < std::numeric_limits<double>::infinity())) return;
+      roll_back_from(lanes_[0], b);
+      roll_back_from(lanes_[1], b);
+    }
+  }
+  /// Hands both lanes' remaining instants to obs in time order and forgets their undo records.
+  template <class Obs>
+  void commit(Obs& obs) {
+    std::size_t i[2] = {0, 0};
+    for (;;) {
+      int k = -1;
+      for (int j = 0; j < 2; ++j)
+        if (i[j] < lanes_[j].ran.size() &&
+            (k < 0 || lanes_[j].ran[i[j]].t < lanes_[k].ran[i[k]].t))
+          k = j;
+      if (k < 0) break;
+      Lane& L = lanes_[k];
+      const std::size_t e0 = L.ran[i[k]].events;
+      const std::size_t e1 = i[k] + 1 < L.ran.size() ? L.ran[i[k] + 1].events : L.events.size();
+      for (std::size_t e = e0; e < e1; ++e)
+        obs.on_broadcast(L.events[e]);
+      ++i[k];
+    }
+    for (auto& L : lanes_) {
+      kinks_ += L.kinks;
+      L.kinks = 0;
+      L.ran.clear();
+      L.undo.clear();
+      L.events.clear();
+    }
+  }
+  /// Clears every record's ids and restarts the lanes' and the serial loop's (before and after
+  /// the partitioned loop, and when a lane's would come near id_limit_).
+  void restart_ids() {
+    for (auto& h : hot_)
+      h.fired = h.stamp = h.touched = 0;
+    serial_.instant_id = serial_.stamp_id = 0;
+    for (std::uint32_t k = 0; k < 2; ++k) {
+      lanes_[k].instant_id = lanes_[k].stamp_id = k;
+      lanes_[k].step = 2;
+      lanes_[k].base = k;
+    }
+  }
+  /// The serial loop's queue_ into split_ (true if the problem splits), and back.
+  bool split_begin() {
+    if (!split_planned_) {
+      split_at_ = split_plan();
+      split_planned_ = true;
+    }
+    const auto [lo, hi] = split_at_;
+    if (lo == 0) return false;
+    const std::size_t N = static_cast<std::size_t>(n() + m());
+    const std::size_t first[4] = {0, lo, hi, N};
+    for (int k = 0; k < 3; ++k) {
+      split_.first[k] = first[k];
+      split_.part[k] = typename Split::Part(first[k + 1] - first[k]);
+      std::vector<Rescheduled> keys;
+      for (std::size_t s = first[k]; s < first[k + 1]; ++s)
+        if (queue_.contains(s)) keys.emplace_back(static_cast<Index>(s - first[k]), queue_.key(s));
+      split_.part[k].update_all(keys);
+    }
+    split_.first[3] = N;
+    for (std::size_t k = 0; k < 2; ++k) {
+      Lane& L = lanes_[k];
+      L.queue = &split_.part[2 * k];
+      L.base_slot = first[2 * k];
+      L.end_slot = first[2 * k + 1];
+      if (L.sort.bound() != N) L.sort = detail::SweepSort(N);
+    }
+    // The lanes' plants: agent slots are increasing in the agent id (Topology), so those below
+    // the middle slot are agents [0, plant_lo of lane 1).
+    Index cut = 0;
+    while (cut < n() && queue_slot(cut) < N / 2)
+      ++cut;
+    lanes_[0].plant_lo = 0;
+    lanes_[0].plant_hi = lanes_[1].plant_lo = cut;
+    lanes_[1].plant_hi = n();
+    lane_kink_budget_ = std::max<std::size_t>(kink_budget_ / 2, 1);
+    if (options_.physical) {
+      // Everything logged so far goes through the plants first (the lanes keep their own logs).
+      catch_up(t_, {});
+    }
+    split_on_ = true;
+    restart_ids();
+    return true;
+  }
+  void split_end() {
+    split_on_ = false;
+    for (auto& L : lanes_)
+      L.kink_log.clear();  // (empty unless the run is left by an exception)
+    if (std::getenv("ETOPT_PART_DEBUG"))
+      std::fprintf(stderr, "phases %zu stops %zu ran %zu kept %zu window %g\n", dbg_phases_,
+                   dbg_stops_, dbg_ran_, dbg_kept_, window_);
+    rescheduled_.clear();
+    for (int k = 0; k < 3; ++k)
+      for (std::size_t s = split_.first[k]; s < split_.first[k + 1]; ++s)
+        rescheduled_.emplace_back(static_cast<Index>(s),
+                                  split_.part[k].key(s - split_.first[k]));
+    queue_ = detail::EventTree(static_cast<std::size_t>(n() + m()));
+    queue_all_keys();
+    for (auto& p : split_.part)
+      p = typename Split::Part();
+    restart_ids();
+  }
+  /// run()'s loop, partitioned: phases of the two lanes side by side, each followed by one
+  /// instant on the whole queue (the border instant that ended it, or the next one).
+  template <class Obs>
+  void run_partitioned(double t_end, const detail::Grid& grid, std::size_t& k, View& view,
+                       Obs& obs) {
+    struct Rejoin {
+      Driver* d;
+      ~Rejoin() { d->split_end(); }
+    } const rejoin{this};
+    for (;;) {
+      const double ts = sample_time(k, grid, t_end);
+      const double G = split_.top_key();
+      if (ts <= t_end && ts < G) {
+        lane_batches();
+        catch_up(ts, traced_);
+        view.t = ts;
+        obs.on_sample(ts, view);
+        ++k;
+        continue;
+      }
+      if (G > t_end) break;
+      const double limit = std::min({t_end, ts, G + window_});
+      for (const auto& L : lanes_)
+        if (std::max(L.instant_id, L.stamp_id) > id_limit_ / 2) restart_ids();
+      lane_stop_[0].store(std::numeric_limits<double>::infinity(), std::memory_order_relaxed);
+      lane_stop_[1].store(std::numeric_limits<double>::infinity(), std::memory_order_relaxed);
+      // Both lanes' batches in the same phase: one lane's alone would hold the other up at
+      // the end of the phase.
+      batch_now_ =
+          std::max(lanes_[0].kink_log.size(), lanes_[1].kink_log.size()) >= lane_kink_budget_;
+      pool_->parallel_for(2, [this, limit](std::size_t j) { run_lane(j, limit); });
+      const std::size_t ran = std::max(lanes_[0].ran.size(), lanes_[1].ran.size());
+      const bool to_limit = !(lanes_[0].stopped < std::numeric_limits<double>::infinity()) &&
+                            !(lanes_[1].stopped < std::numeric_limits<double>::infinity());
+      dbg_ran_ += lanes_[0].ran.size() + lanes_[1].ran.size();
+      ++dbg_phases_;
+      if (!to_limit) ++dbg_stops_;
+      settle();
+      dbg_kept_ += lanes_[0].ran.size() + lanes_[1].ran.size();
+      commit(obs);
+      // The window aims at ~kLaneInstants / 4 instants per lane and phase.
+      if (to_limit && ran < kLaneInstants / 8) window_ *= 2;
+      if (ran >= kLaneInstants / 2) window_ *= 0.5;
+      const double T = split_.top_key();
+      const double ts2 = sample_time(k, grid, t_end);
+      if (T > t_end || (ts2 <= t_end && ts2 < T)) continue;
+      instant_in<false>(lanes_[0], split_, T, obs);
+    }
+    lane_batches();
   }
 
   /// In a catch block: the invalid_model being handled, its message after `label: `, of the
@@ -1801,10 +2330,8 @@ class Driver {
   detail::Grid period_grid_{trigger_.params().period};
 
   static constexpr std::size_t kFewPops = 8;  ///< instant(): popped one by one before pop_upto
-  std::uint32_t instant_id_ = 0, stamp_id_ = 0;
   /// The largest instant / round id (a test lowers it to exercise the restart in next_id()).
   std::uint32_t id_limit_ = std::numeric_limits<std::uint32_t>::max();
-  std::vector<double> deltas_;  ///< the firing agents' changes of y~ in a round (by position)
   /// Everything an instant reads or writes about an agent besides its line and its lists, one
   /// cache line per agent (real then virtual), so that at n = 1e5, where every broadcast's
   /// agents are cold, a broadcast touches one line per agent here instead of one in each of
@@ -1842,11 +2369,69 @@ class Driver {
   };
   static_assert(sizeof(Hot) == 64, "one cache line per agent");
   std::vector<Hot> hot_;
-  std::vector<Index> firing_, next_, dirty_, candidates_, touched_;
-  std::vector<Rescheduled> rescheduled_;
-  /// Sorts agent lists (firing sets, batches), dropping repeats: by a sweep when a list holds a
-  /// large share of all agents (dense instants), else std::sort.
-  detail::SweepSort sort_unique_;
+  /// A kink of real agent `agent`'s plant (the kink logs).
+  struct LoggedKink {
+    typename AgentType::Kink kink;
+    std::uint32_t agent;
+  };
+  /// What instant_in() works with besides the records: its lists, its ids, and for a lane of
+  /// the partitioned loop (Spec) its interior, its undo records and its broadcasts so far.
+  /// (A cache line of its own: two lanes' lists side by side would share one between threads.)
+  struct alignas(64) Lane {
+    std::vector<Index> firing, next, dirty, candidates, touched;
+    std::vector<double> deltas;  ///< the firing agents' changes of y~ in a round (by position)
+    std::vector<Rescheduled> rescheduled;
+    /// Sorts agent lists (firing sets), dropping repeats: by a sweep when a list holds a large
+    /// share of all agents (dense instants), else std::sort.
+    detail::SweepSort sort;
+    std::uint32_t instant_id = 0, stamp_id = 0;
+    std::uint32_t step = 1, base = 0;  ///< ids advance by step from base (next_id())
+    // ---- a lane of the partitioned loop ----
+    detail::EventTree* queue = nullptr;  ///< its interior's queue, by slot - base_slot
+    std::size_t base_slot = 0, end_slot = 0;  ///< its interior: slots [base_slot, end_slot)
+    /// An id's state before the lane's current instants wrote it (one per id and instant).
+    struct Saved {
+      Hot hot;
+      detail::BroadcastLine<double> line;
+      double key;
+      Index id;
+    };
+    std::vector<Saved> undo;
+    /// One per instant the lane ran since the last commit: its time and where its undo
+    /// records, broadcasts and kink count started.
+    struct Ran {
+      double t;
+      std::size_t undo, events, kinks, kink_log;
+    };
+    std::vector<Ran> ran;
+    std::vector<Broadcast> events;
+    std::size_t kinks = 0;  ///< kinks of the instants in `ran` (kinks_ gets them at commit)
+    /// The kinks of the lane's plants (agents [plant_lo, plant_hi)) since its last batch,
+    /// committed ones first (lane_batch()).
+    std::vector<LoggedKink> kink_log;
+    Index plant_lo = 0, plant_hi = 0;
+    std::vector<std::size_t> kink_offsets;  ///< lane_batch(): by plant - plant_lo
+    std::vector<typename AgentType::Kink> grouped;
+    std::vector<Index> plants;  ///< lane_batch(): the plants with kinks, in order
+    /// Why it stopped: a border or failure at this time (+inf: its limit or its queue's end).
+    double stopped = std::numeric_limits<double>::infinity();
+  };
+  std::vector<Rescheduled> rescheduled_;  ///< all-agent reschedulings (queue_all_keys())
+  Lane serial_;  ///< the lists and ids of instant() outside the partitioned loop
+  std::array<Lane, 2> lanes_;  ///< the partitioned loop's lanes (lane 0 also for its instants
+                               ///< on the whole queue)
+  /// A lane's border or failure time in its phase (read by the other lane).
+  std::unique_ptr<std::atomic<double>[]> lane_stop_ = std::make_unique<std::atomic<double>[]>(2);
+  Split split_;
+  std::pair<std::size_t, std::size_t> split_at_{0, 0};  ///< split_plan()
+  bool split_planned_ = false;
+  bool split_on_ = false;  ///< inside run_partitioned(): set_rate() logs kinks by lane
+  std::size_t lane_kink_budget_ = 1;  ///< a lane's logged kinks before its batch
+  bool batch_now_ = false;            ///< this phase starts with both lanes' batches
+  std::size_t dbg_phases_ = 0, dbg_stops_ = 0, dbg_ran_ = 0, dbg_kept_ = 0;
+  double window_ = 1e-6;  ///< a phase's span of time (run_partitioned())
+  static constexpr std::size_t kLaneInstants = 8192;  ///< at most per lane and phase
+  static constexpr Index kMinPartition = 4096;        ///< fewer agents and constraints: serial
 
   std::vector<double> cz_;
   std::size_t continuous_rhs_ = 0;
@@ -1859,10 +2444,6 @@ class Driver {
   std::vector<Index> traced_;
   /// The physical layer's kinks since the last batch, in the order they happened (set_rate()),
   /// and the agents they belong to (each once: hot_'s kink_epoch).
-  struct LoggedKink {
-    typename AgentType::Kink kink;
-    std::uint32_t agent;
-  };
   std::vector<LoggedKink> kink_log_;
   std::vector<Index> phys_dirty_;
   std::uint32_t kink_epoch_ = 1;
@@ -1886,6 +2467,9 @@ class Driver {
   std::size_t batch_parts_ = 1;  ///< a dense batch's parts (run_batch_part())
   std::optional<KktSolution> optimum_;
   std::size_t kinks_ = 0;  ///< kinks_total()
+  std::vector<char> plant_failed_;  ///< by agent: its plant failed in a batch (fail_plant())
+  std::exception_ptr plant_failure_;  ///< the earliest of them, for the next catch-up
+  std::unique_ptr<std::mutex> plant_failure_mutex_ = std::make_unique<std::mutex>();
 };
 
 }  // namespace etopt
