@@ -272,6 +272,7 @@ int run(int argc, char** argv) {
   const Index agents = w.n();
   const double horizon = w.t_end;
   std::size_t broadcasts = 0, least = 0, plant_steps = 0, rhs_evaluations = 0, kinks = 0;
+  etopt::PartitionStats part;
   BroadcastStats stats;
   Checksum digest;
   double setup_s = 0.0, run_s = 0.0, cpu0 = 0.0;
@@ -307,6 +308,7 @@ int run(int argc, char** argv) {
         plant_steps += driver->agent(i).steps();
       rhs_evaluations = driver->rhs_evaluations();
       kinks = driver->kinks_total();
+      part = driver->partition_stats();
       stats = obs.stats;
       digest = obs.checksum;
     };
@@ -335,7 +337,8 @@ int run(int argc, char** argv) {
       "s_per_broadcast=%.4g cpu_s_per_broadcast=%.4g "
       "peak_rss_start_kib=%ld peak_rss_setup_kib=%ld peak_rss_kib=%ld rss_per_agent_b=%.0f "
       "instants=%zu sync_share=%.3f mean_per_instant=%.2f largest_instant=%zu deepest_round=%d "
-      "plant_steps=%zu rhs_evaluations=%zu kinks=%zu plant=%s threads=%d checksum=%016llx\n",
+      "plant_steps=%zu rhs_evaluations=%zu kinks=%zu plant=%s threads=%d phases=%zu "
+      "lane_instants=%zu kept_instants=%zu whole_instants=%zu checksum=%016llx\n",
       name.c_str(), baseline ? "B" : "etopt", static_cast<long>(agents), to_string(physical),
       horizon, broadcasts, least, gen_s, setup_s, run_s, cpu_s,
       static_cast<double>(broadcasts) / run_s, run_s / static_cast<double>(broadcasts),
@@ -344,6 +347,7 @@ int run(int argc, char** argv) {
       static_cast<double>(stats.sync) / static_cast<double>(stats.total),
       static_cast<double>(stats.total) / static_cast<double>(stats.instants), stats.largest_instant,
       stats.deepest_round, plant_steps, rhs_evaluations, kinks, plant.c_str(), threads,
+      part.phases, part.lane_instants, part.kept_instants, part.whole_instants,
       static_cast<unsigned long long>(digest.value));
   return 0;
 }

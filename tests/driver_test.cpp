@@ -678,4 +678,177 @@ TEST(DriverIdRestart, RestartedIdsKeepEveryInstantExact) {
   EXPECT_GE(rep.max_round, 2) << "cascades: the round id restarted inside instants too";
 }
 
+// ---- the partitioned loop (DriverOptions::partition, threads >= 2) ---------------------------
+
+/// A chain: n agents on a path, rows x_i + x_{i+1} = d_i, f_i(z) = a_i z^2 / 2 + b_i z with
+/// drawn a_i, b_i, d_i and x_i(0), the decentralized rule with drawn gamma and r_min (W3's
+/// shape: instants at few agents each, cascades through neighbours, far-apart instants within
+/// event_tol now and then).
+struct Chain {
+  etopt::Problem problem;
+  etopt::Graph graph;
+  Eigen::VectorXd x0;
+  Trigger<double>::Params tp;
+};
+Chain chain(Index n, std::uint64_t seed, bool uniform_gamma = false) {
+  std::mt19937_64 rng(seed);
+  std::vector<etopt::Cost> costs;
+  std::vector<Eigen::Triplet<double>> terms;
+  etopt::Graph graph(n);
+  Eigen::VectorXd x0(n), d(n - 1);
+  for (Index i = 0; i < n; ++i) {
+    costs.push_back(etopt::Cost::quadratic(etopt_test::uniform(rng, 1.0, 3.0),
+                                           etopt_test::uniform(rng, -1.0, 1.0)));
+    x0[i] = etopt_test::uniform(rng, -1.0, 1.0);
+    if (i + 1 < n) {
+      terms.emplace_back(i, i, 1.0);
+      terms.emplace_back(i, i + 1, 1.0);
+      graph.add_edge(i, i + 1);
+      d[i] = etopt_test::uniform(rng, 0.5, 1.5);
+    }
+  }
+  etopt::SparseMatrix C(n - 1, n);
+  C.setFromTriplets(terms.begin(), terms.end());
+  etopt::Problem problem(std::move(costs), C, d);
+  const Index N = problem.n() + problem.m();
+  const double bound = etopt::admissible_gamma(problem.M_lo(), problem.M_hi());
+  auto tp = uniform_gamma
+                ? Trigger<double>::automatic(TriggerRule::decentralized, N, bound, 0.1)
+                : etopt_test::heterogeneous(seed + 1, N, bound, 0.2, 0.9, 0.5);
+  return {std::move(problem), graph, x0, tp};
+}
+
+struct PartitionRun {
+  Recorder rec;
+  etopt::PartitionStats stats;
+  std::size_t kinks = 0;
+};
+PartitionRun partition_run(const Chain& c, int threads, DriverOptions opt, double t_end,
+                           double output_dt, std::uint32_t id_limit = 0) {
+  opt.threads = threads;
+  opt.partition = DriverOptions::Partition::always;
+  const Index N = c.problem.n() + c.problem.m();
+  std::vector<etopt::Agent<LinearPlant>> agents;
+  for (Index i = 0; i < c.problem.n(); ++i)
+    agents.emplace_back("a" + std::to_string(i), LinearPlant(-1.0, 1.0, 0.1, 0.05),
+                        etopt::LadrcObserver<double>(),
+                        c.x0[i]);
+  Driver<LinearPlant> d(c.problem, c.graph, Trigger<double>(c.tp, N), std::move(agents), opt);
+  if (id_limit > 0) etopt::detail::DriverTestAccess<Driver<LinearPlant>>::set_id_limit(d, id_limit);
+  PartitionRun r;
+  r.rec.keep_samples = true;
+  d.run(t_end, output_dt, r.rec);
+  r.stats = d.partition_stats();
+  r.kinks = d.kinks_total();
+  return r;
+}
+
+/// Every broadcast (all fields) and every sample (all fields, every agent and multiplier) equal.
+void expect_identical(const PartitionRun& ref, const PartitionRun& other, const std::string& what) {
+  ASSERT_EQ(other.rec.broadcasts.size(), ref.rec.broadcasts.size()) << what;
+  for (std::size_t k = 0; k < ref.rec.broadcasts.size(); ++k) {
+    const auto &a = ref.rec.broadcasts[k], &b = other.rec.broadcasts[k];
+    ASSERT_TRUE(a.t == b.t && a.agent == b.agent && a.is_virtual == b.is_virtual &&
+                a.cause == b.cause && a.value == b.value && a.round == b.round)
+        << what << ": broadcast " << k << " differs (t " << a.t << " / " << b.t << ", agent "
+        << a.agent << " / " << b.agent << ")";
+  }
+  ASSERT_EQ(other.rec.samples.size(), ref.rec.samples.size()) << what;
+  EXPECT_EQ(other.rec.sample_times, ref.rec.sample_times) << what;
+  for (std::size_t k = 0; k < ref.rec.samples.size(); ++k) {
+    for (std::size_t i = 0; i < ref.rec.samples[k].size(); ++i) {
+      const auto &a = ref.rec.samples[k][i], &b = other.rec.samples[k][i];
+      auto same = [](double u, double v) { return u == v || (std::isnan(u) && std::isnan(v)); };
+      ASSERT_TRUE(same(a.x, b.x) && same(a.y, b.y) && same(a.y_tilde, b.y_tilde) &&
+                  same(a.u, b.u) && same(a.e_hat, b.e_hat) && same(a.ebar_hat, b.ebar_hat))
+          << what << ": sample " << k << ", agent " << i;
+    }
+    EXPECT_EQ(other.rec.mus[k], ref.rec.mus[k]) << what << ": sample " << k;
+  }
+  EXPECT_EQ(other.kinks, ref.kinks) << what;
+}
+
+// Two lanes side by side, rolled back where they met: the serial loop's broadcasts and samples
+// bit for bit, on 2 and 3 threads, and with the ids restarting often. (Fewer agents than here
+// meet the zone between the lanes too often for the loop to pay; it then leaves, below.)
+TEST(Partition, SameBroadcastsAndSamplesAsTheSerialLoop) {
+  const Chain c = chain(4000, 5);
+  const auto opt = etopt_test::optimisation_only();
+  const auto serial = partition_run(c, 1, opt, 1.0, 0.1);
+  EXPECT_EQ(serial.stats.runs, 0u) << "one thread: the serial loop";
+  ASSERT_GT(serial.rec.broadcasts.size(), 200000u);
+  for (const auto& [threads, id_limit] :
+       std::vector<std::pair<int, std::uint32_t>>{{2, 0}, {3, 0}, {2, 40}}) {
+    const auto other = partition_run(c, threads, opt, 1.0, 0.1, id_limit);
+    const std::string what =
+        std::to_string(threads) + " threads, id limit " + std::to_string(id_limit);
+    EXPECT_EQ(other.stats.runs, 1u) << what;
+    EXPECT_GT(other.stats.phases, 10u) << what << ": at least one phase per sample interval";
+    EXPECT_GT(other.stats.kept_instants, id_limit == 0 ? 1000u : 0u) << what;
+    EXPECT_GT(other.stats.whole_instants, 0u) << what;
+    expect_identical(serial, other, what);
+  }
+}
+
+// Under one gamma for all agents every instant is every agent's, a border instant: no lane
+// instant is kept, the whole queue runs them (in stretches that grow while phases keep
+// nothing), with the same results.
+TEST(Partition, UniformGammaRunsOnTheWholeQueue) {
+  const Chain c = chain(300, 9, true);
+  const auto opt = etopt_test::optimisation_only();
+  const auto serial = partition_run(c, 1, opt, 2.0, 0.5);
+  const auto other = partition_run(c, 2, opt, 2.0, 0.5);
+  EXPECT_EQ(other.stats.kept_instants, 0u);
+  EXPECT_GT(other.stats.whole_instants, other.stats.phases) << "stretches, not a phase each";
+  expect_identical(serial, other, "uniform gamma");
+}
+
+// With the physical layer on, the plants of each lane go through their kinks on its thread:
+// closed-form and odeint plants, every sample bit for bit, and the same kink count.
+TEST(Partition, PlantsGiveTheSameSamples) {
+  const Chain c = chain(300, 13);
+  for (bool exact : {true, false}) {
+    DriverOptions opt;
+    opt.integrator.exact_linear = exact;
+    opt.kink_budget = 500;  // many batches per lane
+    const auto serial = partition_run(c, 1, opt, 1.5, 0.1);
+    const auto other = partition_run(c, 2, opt, 1.5, 0.1);
+    const std::string what = exact ? "closed form" : "odeint";
+    EXPECT_GT(other.stats.kept_instants, 0u) << what;
+    expect_identical(serial, other, what);
+  }
+}
+
+// An observer that stops the run (etopt_sim's broadcast budget) sees the same broadcasts and
+// samples as with the serial loop: the lanes' broadcasts reach it in the serial order.
+TEST(Partition, AnObserverThatStopsTheRunSeesTheSameBroadcasts) {
+  const Chain c = chain(300, 17);
+  struct Stop {};
+  struct Stopping : Recorder {
+    std::size_t budget = 0;
+    void on_broadcast(const Broadcast& b) {
+      Recorder::on_broadcast(b);
+      if (broadcasts.size() == budget) throw Stop{};
+    }
+  };
+  std::vector<Stopping> seen(2);
+  for (int k = 0; k < 2; ++k) {
+    DriverOptions opt = etopt_test::optimisation_only();
+    opt.threads = k + 1;
+    opt.partition = DriverOptions::Partition::always;
+    std::vector<etopt::Agent<LinearPlant>> agents = etopt_test::plain_agents(c.x0);
+    const Index N = c.problem.n() + c.problem.m();
+    Driver<LinearPlant> d(c.problem, c.graph, Trigger<double>(c.tp, N), std::move(agents), opt);
+    seen[k].budget = 30011;
+    EXPECT_THROW(d.run(5.0, 0.05, seen[k]), Stop);
+  }
+  ASSERT_EQ(seen[1].broadcasts.size(), 30011u);
+  EXPECT_EQ(seen[1].sample_times, seen[0].sample_times);
+  for (std::size_t k = 0; k < seen[0].broadcasts.size(); ++k)
+    ASSERT_TRUE(seen[0].broadcasts[k].t == seen[1].broadcasts[k].t &&
+                seen[0].broadcasts[k].agent == seen[1].broadcasts[k].agent &&
+                seen[0].broadcasts[k].value == seen[1].broadcasts[k].value)
+        << "broadcast " << k;
+}
+
 }  // namespace

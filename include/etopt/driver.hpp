@@ -38,8 +38,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -84,8 +82,14 @@ struct DriverOptions {
   /// negative: no limit.
   double max_broadcast_rate = 0.0;
   /// The physical layer on this many threads (same results for any value): the plants' logged
-  /// kinks are worked off by threads - 1 workers while the optimisation layer goes on.
+  /// kinks are worked off by threads - 1 workers while the optimisation layer goes on; and with
+  /// 2 or more, the partitioned loop (`partition`) runs two parts of the problem side by side.
   int threads = 1;
+  /// The partitioned loop (driver.hpp, "the partitioned loop"; same results either way):
+  /// automatic - with threads >= 2 where the problem splits and has 4096 or more agents and
+  /// constraints; off - never; always - with threads >= 2 wherever the problem splits (for
+  /// tests and comparisons).
+  enum class Partition { automatic, off, always } partition = Partition::automatic;
   /// Logged plant kinks before a forced catch-up (values above 2^32 - 1 act as 2^32 - 1).
   /// 0 (the default): automatic - 65 536, or 4 per agent whose plant is propagated in closed
   /// form where that is more (n > 16 384: a batch then meets each such plant ~4 times instead
@@ -160,6 +164,17 @@ class SampleView {
 };
 
 /// An observer that ignores everything; derive from it and hide what you need.
+/// What the partitioned loop did in a Driver's runs so far (Driver::partition_stats()): it runs
+/// with DriverOptions::threads >= 2 on problems whose slots split into two lanes with little
+/// between them (threshold-family rules, no timed changes left; see driver.hpp).
+struct PartitionStats {
+  std::size_t runs = 0;            ///< run() calls that used it
+  std::size_t phases = 0;          ///< the two lanes side by side
+  std::size_t lane_instants = 0;   ///< instants the lanes ran
+  std::size_t kept_instants = 0;   ///< of them committed (the rest were rolled back)
+  std::size_t whole_instants = 0;  ///< instants on the whole queue between phases
+};
+
 struct NullObserver {
   void on_sample(double /*t*/, SampleView& /*view*/) {}
   void on_broadcast(const Broadcast& /*b*/) {}
@@ -437,6 +452,7 @@ class Driver {
   /// layer off (the optimisation layer does not read the plants), so that (run time - run
   /// time off) / kinks_total() is the physical layer's cost per kink.
   std::size_t kinks_total() const noexcept { return kinks_; }
+  const PartitionStats& partition_stats() const noexcept { return stats_; }
   /// The kink budget in force once run() has started (physical layer on): DriverOptions::
   /// kink_budget, or its automatic value for 0.
   std::size_t kink_budget() const noexcept { return kink_budget_; }
@@ -1760,9 +1776,11 @@ class Driver {
     return {lo, hi};
   }
   bool partition_ready() const {
-    return pool_->threads() >= 2 && trigger_.uses_threshold_family() && !incompatible_ &&
+    using P = DriverOptions::Partition;
+    return options_.partition != P::off && pool_->threads() >= 2 &&
+           trigger_.uses_threshold_family() && !incompatible_ &&
            next_scenario_ >= scenario_.size() &&
-           n() + m() >= kMinPartition;
+           (options_.partition == P::always || n() + m() >= kMinPartition);
   }
 
   /// Lane k's phase: its interior's instants in time order while they come before `limit`
@@ -1774,11 +1792,20 @@ class Driver {
     const double zone = split_.part[1].top_key();
     NullObserver none;
     L.stopped = std::numeric_limits<double>::infinity();
+    L.capped = false;
     if (batch_now_) lane_batch(L);
-    while (!L.queue->empty() && L.ran.size() < kLaneInstants) {
+    L.windowed = true;  // unless another reason comes first
+    while (!L.queue->empty()) {
+      if (L.ran.size() >= kLaneInstants) {
+        L.capped = true;
+        break;
+      }
       const double T = L.queue->top_key();
-      if (T > limit || !(T + tol < zone)) break;
+      if (T > limit) break;
+      L.windowed = false;
+      if (!(T + tol < zone)) break;
       if (lane_stop_[1 - k].load(std::memory_order_relaxed) <= T + tol) break;
+      L.windowed = true;
       L.ran.push_back({T, L.undo.size(), L.events.size(), L.kinks, L.kink_log.size()});
       try {
         instant_in<true>(L, *L.queue, T, none);
@@ -1939,20 +1966,28 @@ class Driver {
     lanes_[1].plant_hi = n();
     lane_kink_budget_ = std::max<std::size_t>(kink_budget_ / 2, 1);
     if (options_.physical) {
-      // Everything logged so far goes through the plants first (the lanes keep their own logs).
-      catch_up(t_, {});
+      // Everything logged so far goes through the plants first (the lanes keep their own
+      // logs); a failure stays kept for the next catch-up, as in the serial loop.
+      finish_batch();
+      if (!phys_dirty_.empty()) {
+        start_batch(t_, false);
+        finish_batch();
+      }
     }
+    // The serial loop's two logs are not used meanwhile (start_batch() reserves them again).
+    std::vector<LoggedKink>().swap(kink_log_);
+    std::vector<LoggedKink>().swap(batch_log_);
     split_on_ = true;
     restart_ids();
+    ++stats_.runs;
+    // A phase's first window: ~1 / 4096 of what is left (then halved or doubled by phase).
+    if (!(window_ > 0 && window_ < horizon_ - t_)) window_ = (horizon_ - t_) / 4096;
     return true;
   }
   void split_end() {
     split_on_ = false;
     for (auto& L : lanes_)
       L.kink_log.clear();  // (empty unless the run is left by an exception)
-    if (std::getenv("ETOPT_PART_DEBUG"))
-      std::fprintf(stderr, "phases %zu stops %zu ran %zu kept %zu window %g\n", dbg_phases_,
-                   dbg_stops_, dbg_ran_, dbg_kept_, window_);
     rescheduled_.clear();
     for (int k = 0; k < 3; ++k)
       for (std::size_t s = split_.first[k]; s < split_.first[k + 1]; ++s)
@@ -1973,6 +2008,7 @@ class Driver {
       Driver* d;
       ~Rejoin() { d->split_end(); }
     } const rejoin{this};
+    stretch_ = 0;
     for (;;) {
       const double ts = sample_time(k, grid, t_end);
       const double G = split_.top_key();
@@ -1985,7 +2021,8 @@ class Driver {
         continue;
       }
       if (G > t_end) break;
-      const double limit = std::min({t_end, ts, G + window_});
+      const double bound = std::min(t_end, ts);
+      const double limit = std::min(bound, G + window_);
       for (const auto& L : lanes_)
         if (std::max(L.instant_id, L.stamp_id) > id_limit_ / 2) restart_ids();
       lane_stop_[0].store(std::numeric_limits<double>::infinity(), std::memory_order_relaxed);
@@ -1995,22 +2032,40 @@ class Driver {
       batch_now_ =
           std::max(lanes_[0].kink_log.size(), lanes_[1].kink_log.size()) >= lane_kink_budget_;
       pool_->parallel_for(2, [this, limit](std::size_t j) { run_lane(j, limit); });
-      const std::size_t ran = std::max(lanes_[0].ran.size(), lanes_[1].ran.size());
-      const bool to_limit = !(lanes_[0].stopped < std::numeric_limits<double>::infinity()) &&
-                            !(lanes_[1].stopped < std::numeric_limits<double>::infinity());
-      dbg_ran_ += lanes_[0].ran.size() + lanes_[1].ran.size();
-      ++dbg_phases_;
-      if (!to_limit) ++dbg_stops_;
+      const std::size_t ran = lanes_[0].ran.size() + lanes_[1].ran.size();
       settle();
-      dbg_kept_ += lanes_[0].ran.size() + lanes_[1].ran.size();
+      const std::size_t kept = lanes_[0].ran.size() + lanes_[1].ran.size();
       commit(obs);
-      // The window aims at ~kLaneInstants / 4 instants per lane and phase.
-      if (to_limit && ran < kLaneInstants / 8) window_ *= 2;
-      if (ran >= kLaneInstants / 2) window_ *= 0.5;
+      ++stats_.phases;
+      stats_.lane_instants += ran;
+      stats_.kept_instants += kept;
+      // The window aims at kLaneInstants / 8 to / 2 instants per lane and phase: halved when a
+      // lane ran into the cap, doubled when both ran out of window with fewer.
+      if (lanes_[0].capped || lanes_[1].capped)
+        window_ *= 0.5;
+      else if (lanes_[0].windowed && lanes_[1].windowed && ran < kLaneInstants / 4 &&
+               limit < bound)
+        window_ *= 2;
+      // Where phases keep few instants though their window did not hold them back (borders
+      // or merged instants all the time: uniform gamma, where every instant is every agent's;
+      // a transient of long cascades), the whole queue takes the next instants one by one, as
+      // many as twice the last such stretch (64 to 2^20): results are the same either way.
+      const bool poor = kept < kMinKept && !(lanes_[0].windowed && lanes_[1].windowed);
+      stretch_ = poor ? std::min<std::size_t>(std::max<std::size_t>(2 * stretch_, kMinKept),
+                                              std::size_t{1} << 20)
+                      : stretch_ / 2;
+      for (std::size_t j = poor ? stretch_ : 0; j > 0; --j) {
+        const double T = split_.top_key();
+        const double ts2 = sample_time(k, grid, t_end);
+        if (T > t_end || (ts2 <= t_end && ts2 < T)) break;
+        instant_in<false>(lanes_[0], split_, T, obs);
+        ++stats_.whole_instants;
+      }
       const double T = split_.top_key();
       const double ts2 = sample_time(k, grid, t_end);
       if (T > t_end || (ts2 <= t_end && ts2 < T)) continue;
       instant_in<false>(lanes_[0], split_, T, obs);
+      ++stats_.whole_instants;
     }
     lane_batches();
   }
@@ -2413,8 +2468,10 @@ class Driver {
     std::vector<std::size_t> kink_offsets;  ///< lane_batch(): by plant - plant_lo
     std::vector<typename AgentType::Kink> grouped;
     std::vector<Index> plants;  ///< lane_batch(): the plants with kinks, in order
-    /// Why it stopped: a border or failure at this time (+inf: its limit or its queue's end).
+    /// Why it stopped: a border or failure at this time (+inf: another reason); at the
+    /// phase's limit or its queue's end (windowed); at kLaneInstants (capped).
     double stopped = std::numeric_limits<double>::infinity();
+    bool windowed = false, capped = false;
   };
   std::vector<Rescheduled> rescheduled_;  ///< all-agent reschedulings (queue_all_keys())
   Lane serial_;  ///< the lists and ids of instant() outside the partitioned loop
@@ -2428,9 +2485,11 @@ class Driver {
   bool split_on_ = false;  ///< inside run_partitioned(): set_rate() logs kinks by lane
   std::size_t lane_kink_budget_ = 1;  ///< a lane's logged kinks before its batch
   bool batch_now_ = false;            ///< this phase starts with both lanes' batches
-  std::size_t dbg_phases_ = 0, dbg_stops_ = 0, dbg_ran_ = 0, dbg_kept_ = 0;
+  PartitionStats stats_;
+  std::size_t stretch_ = 0;  ///< run_partitioned(): the last stretch on the whole queue
   double window_ = 1e-6;  ///< a phase's span of time (run_partitioned())
-  static constexpr std::size_t kLaneInstants = 8192;  ///< at most per lane and phase
+  static constexpr std::size_t kLaneInstants = 2048;  ///< at most per lane and phase
+  static constexpr std::size_t kMinKept = 64;  ///< per phase, on average, or the serial loop
   static constexpr Index kMinPartition = 4096;        ///< fewer agents and constraints: serial
 
   std::vector<double> cz_;

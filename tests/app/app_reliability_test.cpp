@@ -160,7 +160,9 @@ TEST(Numerical, StepperCannotMakeProgressTolerancesTooTight) {
   const Result r = sim_run(dir, {ex1, "--set", "simulation.integrator.exact_linear=false", "--set",
                                  "simulation.integrator.rel_tol=1e-300", "--set",
                                  "simulation.integrator.abs_tol=1e-300"});
-  expect_failed(r, dir / "out", 3, "x11",
+  // Every plant fails near t = 0.0005; the run reports the failure earliest in simulated time
+  // (Driver::keep_failure), whatever the batches or threads: x22's.
+  expect_failed(r, dir / "out", 3, "x22",
                 {"the stepper cannot make progress", "tolerances too tight"});
   expect_no_non_finite(dir / "out");
 }
