@@ -346,8 +346,8 @@ int run(int argc, char** argv) {
       1024.0 * static_cast<double>(rss_end) / static_cast<double>(agents), stats.instants,
       static_cast<double>(stats.sync) / static_cast<double>(stats.total),
       static_cast<double>(stats.total) / static_cast<double>(stats.instants), stats.largest_instant,
-      stats.deepest_round, plant_steps, rhs_evaluations, kinks, plant.c_str(), threads,
-      part.phases, part.lane_instants, part.kept_instants, part.whole_instants,
+      stats.deepest_round, plant_steps, rhs_evaluations, kinks, plant.c_str(), threads, part.phases,
+      part.lane_instants, part.kept_instants, part.whole_instants,
       static_cast<unsigned long long>(digest.value));
   return 0;
 }

@@ -584,4 +584,63 @@ TEST(DriverPhysical, NonFinitePlantStateNamesTheAgentAndTime) {
   EXPECT_GT(seen[0], 0u);
 }
 
+// The partitioned loop (threads >= 2) runs the lanes' plants on their threads: a plant that
+// fails there is reported as with the serial loop - the same agent and time, after the same
+// broadcasts and samples (at the next catch-up: here the sample after t = 0.3).
+TEST(DriverPhysical, PlantFailureInAPartitionedRunIsTheSerialLoops) {
+  const Index n = 300;
+  std::vector<etopt::Cost> costs;
+  std::vector<Eigen::Triplet<double>> terms;
+  etopt::Graph graph(n);
+  std::vector<Agent<FunctionPlant>> agents;
+  for (Index i = 0; i < n; ++i) {
+    costs.push_back(etopt::Cost::quadratic(1.0 + 0.5 * static_cast<double>(i % 3)));
+    if (i + 1 < n) {
+      terms.emplace_back(i, i, 1.0);
+      terms.emplace_back(i, i + 1, 1.0);
+      graph.add_edge(i, i + 1);
+    }
+    agents.emplace_back("a" + std::to_string(i),
+                        FunctionPlant([](double x, double) { return -x; }, 1.0,
+                                      [i](double x, double u, double t) {
+                                        return i == 220 && t > 0.3 ? NAN : -x + u;
+                                      }),
+                        observer(0.02), 0.1 * static_cast<double>(i % 7));
+  }
+  etopt::SparseMatrix C(n - 1, n);
+  C.setFromTriplets(terms.begin(), terms.end());
+  const etopt::Problem problem(std::move(costs), C, Eigen::VectorXd::Ones(n - 1));
+  const Index N = problem.n() + problem.m();
+  const auto tp = etopt_test::heterogeneous(
+      3, N, etopt::admissible_gamma(problem.M_lo(), problem.M_hi()), 0.2, 0.9, 0.5);
+  std::vector<Recorder> recs(2);
+  for (int k = 0; k < 2; ++k) {
+    etopt::DriverOptions opt;
+    opt.threads = k + 1;
+    opt.partition = etopt::DriverOptions::Partition::always;
+    opt.kink_budget = 50;
+    Driver<FunctionPlant> d(problem, graph, Trigger<double>(tp, N), agents, opt);
+    try {
+      d.run(1.0, 0.1, recs[k]);
+      ADD_FAILURE() << "no exception on " << k + 1 << " threads";
+    } catch (const etopt::numerical_failure& e) {
+      EXPECT_EQ(e.who(), "a220");
+      EXPECT_GT(e.time(), 0.3);
+      EXPECT_LT(e.time(), 0.4);
+    }
+    if (k == 1) {
+      EXPECT_GT(d.partition_stats().phases, 0u);
+    }
+  }
+  EXPECT_EQ(recs[0].sample_times, recs[1].sample_times);
+  // Samples at 0, 0.1, 0.2: the steps to 0.3 already evaluate the plant just past it.
+  EXPECT_EQ(recs[0].sample_times.size(), 3u);
+  ASSERT_EQ(recs[0].broadcasts.size(), recs[1].broadcasts.size());
+  for (std::size_t k = 0; k < recs[0].broadcasts.size(); ++k)
+    ASSERT_TRUE(recs[0].broadcasts[k].t == recs[1].broadcasts[k].t &&
+                recs[0].broadcasts[k].agent == recs[1].broadcasts[k].agent &&
+                recs[0].broadcasts[k].value == recs[1].broadcasts[k].value)
+        << "broadcast " << k;
+}
+
 }  // namespace

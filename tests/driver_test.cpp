@@ -712,9 +712,8 @@ Chain chain(Index n, std::uint64_t seed, bool uniform_gamma = false) {
   etopt::Problem problem(std::move(costs), C, d);
   const Index N = problem.n() + problem.m();
   const double bound = etopt::admissible_gamma(problem.M_lo(), problem.M_hi());
-  auto tp = uniform_gamma
-                ? Trigger<double>::automatic(TriggerRule::decentralized, N, bound, 0.1)
-                : etopt_test::heterogeneous(seed + 1, N, bound, 0.2, 0.9, 0.5);
+  auto tp = uniform_gamma ? Trigger<double>::automatic(TriggerRule::decentralized, N, bound, 0.1)
+                          : etopt_test::heterogeneous(seed + 1, N, bound, 0.2, 0.9, 0.5);
   return {std::move(problem), graph, x0, tp};
 }
 
@@ -731,8 +730,7 @@ PartitionRun partition_run(const Chain& c, int threads, DriverOptions opt, doubl
   std::vector<etopt::Agent<LinearPlant>> agents;
   for (Index i = 0; i < c.problem.n(); ++i)
     agents.emplace_back("a" + std::to_string(i), LinearPlant(-1.0, 1.0, 0.1, 0.05),
-                        etopt::LadrcObserver<double>(),
-                        c.x0[i]);
+                        etopt::LadrcObserver<double>(), c.x0[i]);
   Driver<LinearPlant> d(c.problem, c.graph, Trigger<double>(c.tp, N), std::move(agents), opt);
   if (id_limit > 0) etopt::detail::DriverTestAccess<Driver<LinearPlant>>::set_id_limit(d, id_limit);
   PartitionRun r;

@@ -202,10 +202,18 @@ double constant(const Node& v, const std::string& name, const Params& params,
 }
 
 const std::vector<std::string>& simulation_keys() {
-  static const std::vector<std::string> keys = {
-      "t_end",      "output_dt",   "lagrangian",        "require_compatibility",
-      "cost_scale", "physical",    "trigger",           "integrator",
-      "threads",    "state_bound", "max_broadcast_rate"};
+  static const std::vector<std::string> keys = {"t_end",
+                                                "output_dt",
+                                                "lagrangian",
+                                                "require_compatibility",
+                                                "cost_scale",
+                                                "physical",
+                                                "trigger",
+                                                "integrator",
+                                                "threads",
+                                                "state_bound",
+                                                "max_broadcast_rate",
+                                                "partition"};
   return keys;
 }
 
@@ -335,6 +343,8 @@ void Reader::read_simulation(const Map& top) {
   if (const Node* v = sim.get("threads"))
     o.threads =
         static_cast<int>(integer(*v, sim.name("threads"), 1, 4096, "an integer from 1 to 4096"));
+  if (const Node* v = sim.get("partition"))
+    o.partition = choice(*v, sim.name("partition"), {"auto", "off", "always"});
   if (const Node* v = sim.get("state_bound"))
     o.state_bound = auto_positive(*v, sim.name("state_bound"), false);
   if (const Node* v = sim.get("max_broadcast_rate"))

@@ -118,6 +118,8 @@ struct SimulationSpec {
   bool exact_linear = true;  ///< linear plants propagated in closed form between kinks
   bool predict_roots = true;
   int threads = 1;
+  /// The driver's partitioned loop with threads >= 2: "auto", "off" or "always".
+  std::string partition = "auto";
   Loc t_end_loc, lagrangian_loc;
 };
 

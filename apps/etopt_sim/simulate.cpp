@@ -451,6 +451,9 @@ Model build(const Spec& spec, const RunGuard* guard = nullptr) {
   opt.predict_roots = spec.sim.predict_roots;
   opt.integrator.exact_linear = spec.sim.exact_linear;
   opt.threads = spec.sim.threads;
+  opt.partition = spec.sim.partition == "off"      ? etopt::DriverOptions::Partition::off
+                  : spec.sim.partition == "always" ? etopt::DriverOptions::Partition::always
+                                                   : etopt::DriverOptions::Partition::automatic;
   opt.state_bound = spec.sim.state_bound;
   opt.max_broadcast_rate = spec.sim.max_broadcast_rate;
   model.driver = std::make_unique<DriverType>(std::move(*problem), std::move(graph),

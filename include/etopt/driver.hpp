@@ -883,8 +883,8 @@ class Driver {
   }
   /// (Out of line: set_rate() stays small enough for the serial loop to inline it.)
   [[gnu::noinline]] void log_lane_kink(Index a, double t, double r) {
-    lanes_[lane_of_plant(a)].kink_log.push_back(
-        LoggedKink{{t, agents_[static_cast<std::size_t>(a)].y(t), r}, static_cast<std::uint32_t>(a)});
+    lanes_[lane_of_plant(a)].kink_log.push_back(LoggedKink{
+        {t, agents_[static_cast<std::size_t>(a)].y(t), r}, static_cast<std::uint32_t>(a)});
   }
   double broadcast(Index a, double t) {
     double v;
@@ -1072,8 +1072,8 @@ class Driver {
     batch_agents_.clear();
     phys_dirty_.swap(batch_agents_);
     // A new count for every real agent (a constraint's record holds its update count there).
-    next_id(serial_, 
-        kink_epoch_, [](auto& h) { h.per.kink_epoch = 0; }, static_cast<std::size_t>(n()));
+    next_id(
+        serial_, kink_epoch_, [](auto& h) { h.per.kink_epoch = 0; }, static_cast<std::size_t>(n()));
     batch_t_ = t;
     batch_to_t_ = to_t;
     // Dense batches (8 or more kinks per agent: every agent kinks at every instant) are worked
@@ -1522,7 +1522,8 @@ class Driver {
           obs.on_broadcast(b);
       }
       // Propagate the new broadcast values into residuals and rates.
-      lane_id(L, L.stamp_id, [](auto& h) { h.stamp = 0; }, Spec);
+      lane_id(
+          L, L.stamp_id, [](auto& h) { h.stamp = 0; }, Spec);
       auto& dirty = L.dirty;
       dirty.clear();
       auto mark_dirty = [&](Index x) {
@@ -1595,7 +1596,8 @@ class Driver {
   /// L.events instead of obs; kinks are counted in L.kinks.
   template <bool Spec, class Queue, class Obs>
   void instant_in(Lane& L, Queue& q, double T, Obs& obs) {
-    lane_id(L, L.instant_id, [](auto& h) { h.fired = h.touched = 0; }, Spec);
+    lane_id(
+        L, L.instant_id, [](auto& h) { h.fired = h.touched = 0; }, Spec);
     const double tol = options_.event_tol;
     auto& firing = L.firing;
     firing.clear();
@@ -1748,26 +1750,33 @@ class Driver {
   /// of the slots to its first slot that is not.
   std::pair<std::size_t, std::size_t> split_plan() const {
     const std::size_t N = static_cast<std::size_t>(n() + m()), mid = N / 2;
+    // Each constraint's members' slot range first (O(entries), not O(entries x row size)).
+    std::vector<std::pair<std::size_t, std::size_t>> span(static_cast<std::size_t>(m()));
+    for (Index l = 0; l < m(); ++l) {
+      std::size_t lo = queue_slot(n() + l), hi = lo;
+      for (const auto& f : rows(l)) {
+        lo = std::min(lo, queue_slot(f.index));
+        hi = std::max(hi, queue_slot(f.index));
+      }
+      span[static_cast<std::size_t>(l)] = {lo, hi};
+    }
     std::size_t lo = mid, hi = mid;  // the zone [lo, hi)
     for (Index a = 0; a < n() + m(); ++a) {
       const std::size_t s = queue_slot(a);
       std::size_t smin = s, smax = s;
-      auto take = [&](Index b) {
-        const std::size_t t = queue_slot(b);
-        smin = std::min(smin, t);
-        smax = std::max(smax, t);
+      auto take = [&](std::size_t t0, std::size_t t1) {
+        smin = std::min(smin, t0);
+        smax = std::max(smax, t1);
       };
       for (const Index b : topo_.neighbours(static_cast<std::size_t>(a)))
-        take(b);
+        take(queue_slot(b), queue_slot(b));
       if (a < n()) {
-        for (const auto& e : cols(a)) {
-          take(n() + e.index);
-          for (const auto& f : rows(e.index))
-            take(f.index);
-        }
+        for (const auto& e : cols(a))
+          take(span[static_cast<std::size_t>(e.index)].first,
+               span[static_cast<std::size_t>(e.index)].second);
       } else {
-        for (const auto& f : rows(a - n()))
-          take(f.index);
+        take(span[static_cast<std::size_t>(a - n())].first,
+             span[static_cast<std::size_t>(a - n())].second);
       }
       if (s < mid && smax >= mid) lo = std::min(lo, s);
       if (s >= mid && smin < mid) hi = std::max(hi, s + 1);
@@ -1899,8 +1908,7 @@ class Driver {
     for (;;) {
       int k = -1;
       for (int j = 0; j < 2; ++j)
-        if (i[j] < lanes_[j].ran.size() &&
-            (k < 0 || lanes_[j].ran[i[j]].t < lanes_[k].ran[i[k]].t))
+        if (i[j] < lanes_[j].ran.size() && (k < 0 || lanes_[j].ran[i[j]].t < lanes_[k].ran[i[k]].t))
           k = j;
       if (k < 0) break;
       Lane& L = lanes_[k];
@@ -1991,8 +1999,7 @@ class Driver {
     rescheduled_.clear();
     for (int k = 0; k < 3; ++k)
       for (std::size_t s = split_.first[k]; s < split_.first[k + 1]; ++s)
-        rescheduled_.emplace_back(static_cast<Index>(s),
-                                  split_.part[k].key(s - split_.first[k]));
+        rescheduled_.emplace_back(static_cast<Index>(s), split_.part[k].key(s - split_.first[k]));
     queue_ = detail::EventTree(static_cast<std::size_t>(n() + m()));
     queue_all_keys();
     for (auto& p : split_.part)
@@ -2043,8 +2050,7 @@ class Driver {
       // lane ran into the cap, doubled when both ran out of window with fewer.
       if (lanes_[0].capped || lanes_[1].capped)
         window_ *= 0.5;
-      else if (lanes_[0].windowed && lanes_[1].windowed && ran < kLaneInstants / 4 &&
-               limit < bound)
+      else if (lanes_[0].windowed && lanes_[1].windowed && ran < kLaneInstants / 4 && limit < bound)
         window_ *= 2;
       // Where phases keep few instants though their window did not hold them back (borders
       // or merged instants all the time: uniform gamma, where every instant is every agent's;
@@ -2442,7 +2448,7 @@ class Driver {
     std::uint32_t instant_id = 0, stamp_id = 0;
     std::uint32_t step = 1, base = 0;  ///< ids advance by step from base (next_id())
     // ---- a lane of the partitioned loop ----
-    detail::EventTree* queue = nullptr;  ///< its interior's queue, by slot - base_slot
+    detail::EventTree* queue = nullptr;       ///< its interior's queue, by slot - base_slot
     std::size_t base_slot = 0, end_slot = 0;  ///< its interior: slots [base_slot, end_slot)
     /// An id's state before the lane's current instants wrote it (one per id and instant).
     struct Saved {
@@ -2474,7 +2480,7 @@ class Driver {
     bool windowed = false, capped = false;
   };
   std::vector<Rescheduled> rescheduled_;  ///< all-agent reschedulings (queue_all_keys())
-  Lane serial_;  ///< the lists and ids of instant() outside the partitioned loop
+  Lane serial_;                ///< the lists and ids of instant() outside the partitioned loop
   std::array<Lane, 2> lanes_;  ///< the partitioned loop's lanes (lane 0 also for its instants
                                ///< on the whole queue)
   /// A lane's border or failure time in its phase (read by the other lane).
@@ -2482,14 +2488,14 @@ class Driver {
   Split split_;
   std::pair<std::size_t, std::size_t> split_at_{0, 0};  ///< split_plan()
   bool split_planned_ = false;
-  bool split_on_ = false;  ///< inside run_partitioned(): set_rate() logs kinks by lane
+  bool split_on_ = false;             ///< inside run_partitioned(): set_rate() logs kinks by lane
   std::size_t lane_kink_budget_ = 1;  ///< a lane's logged kinks before its batch
   bool batch_now_ = false;            ///< this phase starts with both lanes' batches
   PartitionStats stats_;
   std::size_t stretch_ = 0;  ///< run_partitioned(): the last stretch on the whole queue
-  double window_ = 1e-6;  ///< a phase's span of time (run_partitioned())
+  double window_ = 1e-6;     ///< a phase's span of time (run_partitioned())
   static constexpr std::size_t kLaneInstants = 2048;  ///< at most per lane and phase
-  static constexpr std::size_t kMinKept = 64;  ///< per phase, on average, or the serial loop
+  static constexpr std::size_t kMinKept = 64;         ///< per phase, on average, or the serial loop
   static constexpr Index kMinPartition = 4096;        ///< fewer agents and constraints: serial
 
   std::vector<double> cz_;
@@ -2525,8 +2531,8 @@ class Driver {
   bool batch_to_t_ = true;       ///< a catch-up's batch: its agents' plants to batch_t_
   std::size_t batch_parts_ = 1;  ///< a dense batch's parts (run_batch_part())
   std::optional<KktSolution> optimum_;
-  std::size_t kinks_ = 0;  ///< kinks_total()
-  std::vector<char> plant_failed_;  ///< by agent: its plant failed in a batch (fail_plant())
+  std::size_t kinks_ = 0;             ///< kinks_total()
+  std::vector<char> plant_failed_;    ///< by agent: its plant failed in a batch (fail_plant())
   std::exception_ptr plant_failure_;  ///< the earliest of them, for the next catch-up
   std::unique_ptr<std::mutex> plant_failure_mutex_ = std::make_unique<std::mutex>();
 };

@@ -541,6 +541,7 @@ std::string summary_without_wall(const fs::path& out) {
   Json s = summary(out);
   s.erase("wall_seconds");
   s["config"]["simulation"].erase("threads");
+  s["config"]["simulation"].erase("partition");  // (the config as given: the same results)
   return s.dump();
 }
 
@@ -590,6 +591,49 @@ TEST(Determinism, NonlinearPlantsAndSeedsAcrossThreadCounts) {
   expect_identical(dir / "1a", dir / "1b", "two identical runs");
   expect_identical(dir / "1a", dir / "2a", "1 vs 2 threads");
   expect_identical(dir / "2a", dir / "2b", "two runs on 2 threads");
+}
+
+// simulation.partition: a 2000-agent path with pairwise constraints and heterogeneous gamma,
+// where two halves of the network run side by side (the partitioned loop): the same bytes as
+// one thread, as two threads without it, and across runs.
+TEST(Determinism, PartitionedLoopAcrossThreadCounts) {
+  const auto dir = scratch();
+  const int n = 2000;
+  std::ostringstream y;
+  y << "network:\n  agents:\n";
+  for (int i = 0; i < n; ++i)
+    y << "    - {id: a" << i << ", x0: " << 0.1 * (i % 7) << ", plant: {p: \"-x\", b: 1}}\n";
+  y << "  edges:\n";
+  for (int i = 0; i + 1 < n; ++i)
+    y << "    - [a" << i << ", a" << i + 1 << "]\n";
+  y << "problem:\n  costs:\n";
+  for (int i = 0; i < n; ++i)
+    y << "    a" << i << ": {a: " << 1.0 + 0.5 * (i % 3) << "}\n";
+  y << "  constraints:\n";
+  for (int i = 0; i + 1 < n; ++i)
+    y << "    - {name: c" << i << ", terms: {a" << i << ": 1, a" << i + 1 << ": 1}, rhs: 1}\n";
+  y << "simulation:\n  t_end: 0.4\n  output_dt: 0.05\n  trigger:\n    gamma:\n";
+  for (int i = 0; i < n; ++i)
+    y << "      a" << i << ": " << 0.02 + 0.0007 * ((i * 37) % 100) << "\n";
+  const fs::path cfg = dir / "chain.yaml";
+  { std::ofstream(cfg) << y.str(); }
+  auto go = [&](const std::string& name, const char* threads, const char* partition) {
+    const Result r = run({cfg.string(), "--out", (dir / name).string(), "-q", "--set",
+                          std::string("simulation.threads=") + threads, "--set",
+                          std::string("simulation.partition=") + partition},
+                         dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+  };
+  go("t1", "1", "always");
+  go("t2a", "2", "always");
+  go("t2b", "2", "always");
+  go("t2off", "2", "off");
+  go("t3", "3", "always");
+  expect_identical(dir / "t1", dir / "t2a", "1 thread vs 2 partitioned");
+  expect_identical(dir / "t2a", dir / "t2b", "two partitioned runs");
+  expect_identical(dir / "t1", dir / "t2off", "1 thread vs 2 without it");
+  expect_identical(dir / "t1", dir / "t3", "1 thread vs 3 partitioned");
+  EXPECT_GT(read_file(dir / "t1" / "events.csv").size(), 1000000u) << "a run with broadcasts";
 }
 
 TEST(Determinism, TheSeedDecidesTheDraws) {
