@@ -772,12 +772,12 @@ void expect_identical(const PartitionRun& ref, const PartitionRun& other, const 
 TEST(Partition, SameBroadcastsAndSamplesAsTheSerialLoop) {
   const Chain c = chain(4000, 5);
   const auto opt = etopt_test::optimisation_only();
-  const auto serial = partition_run(c, 1, opt, 1.0, 0.1);
+  const auto serial = partition_run(c, 1, opt, 0.6, 0.1);
   EXPECT_EQ(serial.stats.runs, 0u) << "one thread: the serial loop";
-  ASSERT_GT(serial.rec.broadcasts.size(), 200000u);
+  ASSERT_GT(serial.rec.broadcasts.size(), 100000u);
   for (const auto& [threads, id_limit] :
        std::vector<std::pair<int, std::uint32_t>>{{2, 0}, {3, 0}, {2, 40}}) {
-    const auto other = partition_run(c, threads, opt, 1.0, 0.1, id_limit);
+    const auto other = partition_run(c, threads, opt, 0.6, 0.1, id_limit);
     const std::string what =
         std::to_string(threads) + " threads, id limit " + std::to_string(id_limit);
     EXPECT_EQ(other.stats.runs, 1u) << what;

@@ -341,7 +341,11 @@ class Driver {
     scenario_.insert(pos, std::move(change));
   }
 
-  /// Runs from the current time to t_end, sampling every output_dt (<= 0: no samples).
+  /// Runs from the current time to t_end, sampling every output_dt (<= 0: no samples). If it
+  /// throws (a failure, or an exception from obs), the driver is left inside an unfinished
+  /// instant - with threads >= 2 possibly further on in parts of the problem, whose broadcasts
+  /// obs has not seen - and is not to be run further; the observer has seen exactly what the
+  /// serial loop would have shown it up to the exception.
   template <class Obs>
   void run(double t_end, double output_dt, Obs& obs) {
     not_running("run()");
