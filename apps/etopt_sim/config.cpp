@@ -399,9 +399,10 @@ void Reader::read_per_agent(const Node* node, const std::string& key, PerAgent& 
     if (auto it = agent_ids_.find(e.key); it != agent_ids_.end()) {
       a = static_cast<std::size_t>(it->second);
     } else if (auto jt = constraint_ids_.find(e.key); jt != constraint_ids_.end()) {
-      a = static_cast<std::size_t>(s_.n() + jt->second);
+      a = static_cast<std::size_t>(s_.n()) + static_cast<std::size_t>(jt->second);
     } else {
       std::vector<std::string> names;
+      names.reserve(static_cast<std::size_t>(s_.n()) + static_cast<std::size_t>(s_.m()));
       for (int b = 0; b < s_.n() + s_.m(); ++b)
         names.push_back(s_.name_of(b));
       throw InputError(e.key_loc, name + ": '" + e.key +

@@ -189,8 +189,10 @@ template <class D>
 struct DriverTestAccess;
 }  // namespace detail
 
+// (The padding clang-tidy counts is the partitioned loop's lanes and queue parts, each on cache
+// lines of its own by design: the two lanes' threads write them.)
 template <class Plant, class Observer = LadrcObserver<double>>
-class Driver {
+class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
   template <class D>
   friend struct detail::DriverTestAccess;
   struct Lane;
