@@ -2062,22 +2062,18 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       // or merged instants all the time: uniform gamma, where every instant is every agent's;
       // a transient of long cascades), the whole queue takes the next instants one by one, as
       // many as twice the last such stretch (64 to 2^20): results are the same either way.
+      // After every phase it takes at least one (the border instant that ended it, or the next).
       const bool poor = kept < kMinKept && !(lanes_[0].windowed && lanes_[1].windowed);
       stretch_ = poor ? std::min<std::size_t>(std::max<std::size_t>(2 * stretch_, kMinKept),
                                               std::size_t{1} << 20)
                       : stretch_ / 2;
-      for (std::size_t j = poor ? stretch_ : 0; j > 0; --j) {
+      for (std::size_t j = (poor ? stretch_ : 0) + 1; j > 0; --j) {
         const double T = split_.top_key();
         const double ts2 = sample_time(k, grid, t_end);
         if (T > t_end || (ts2 <= t_end && ts2 < T)) break;
         instant_in<false>(lanes_[0], split_, T, obs);
         ++stats_.whole_instants;
       }
-      const double T = split_.top_key();
-      const double ts2 = sample_time(k, grid, t_end);
-      if (T > t_end || (ts2 <= t_end && ts2 < T)) continue;
-      instant_in<false>(lanes_[0], split_, T, obs);
-      ++stats_.whole_instants;
     }
     lane_batches();
   }
