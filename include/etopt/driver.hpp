@@ -390,10 +390,7 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
                               : std::numeric_limits<double>::infinity();
       const double T = std::min(t_ev, t_sc);
       if (ts <= t_end && ts < T) {
-        catch_up(ts, traced_);
-        view.t = ts;
-        obs.on_sample(ts, view);
-        ++k;
+        take_sample(ts, k, view, obs);
         continue;
       }
       if (T > t_end) break;
@@ -998,8 +995,10 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
   }
   /// Brings the physical layer of `agents` and of every agent with logged kinks to t, in
   /// parallel (each agent is independent: results do not depend on the thread count).
+  /// In the partitioned loop, the lanes' own logs go through their plants first.
   void catch_up(double t, const std::vector<Index>& agents) {
     if (!options_.physical || trigger_.rule() == TriggerRule::continuous) return;
+    if (split_on_) lane_batches();
     finish_batch();
     // One batch for both: `agents` join the agents with logged kinks (with none of their own).
     for (Index a : agents)
@@ -1009,6 +1008,15 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       finish_batch();
     }
     surface_plant_failure();
+  }
+
+  /// The output sample k at ts (both loops): the traced agents caught up, then obs.on_sample.
+  template <class Obs>
+  void take_sample(double ts, std::size_t& k, View& view, Obs& obs) {
+    catch_up(ts, traced_);
+    view.t = ts;
+    obs.on_sample(ts, view);
+    ++k;
   }
 
   /// A plant that fails inside a batch (on any thread) is marked and skipped by later batches;
@@ -2026,11 +2034,7 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       const double ts = sample_time(k, grid, t_end);
       const double G = split_.top_key();
       if (ts <= t_end && ts < G) {
-        lane_batches();
-        catch_up(ts, traced_);
-        view.t = ts;
-        obs.on_sample(ts, view);
-        ++k;
+        take_sample(ts, k, view, obs);
         continue;
       }
       if (G > t_end) break;
