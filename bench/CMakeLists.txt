@@ -43,12 +43,16 @@ enable_testing()
 add_test(NAME bench_smoke COMMAND bench_driver --tiny --benchmark_min_time=0)
 add_test(NAME bench_baseline_matches_driver COMMAND bench_check_baseline)
 add_test(NAME bench_run_smoke COMMAND bench_run W3 --n 50 --physical exact)
+add_test(NAME bench_run_no_checksum_smoke
+         COMMAND bench_run W3 --n 50 --physical exact --threads 2 --no-checksum)
 add_test(NAME bench_partition_stats_smoke COMMAND bench_partition_stats --n 60 --regions 3)
 set_tests_properties(bench_smoke bench_baseline_matches_driver bench_run_smoke
-                     bench_partition_stats_smoke
+                     bench_run_no_checksum_smoke bench_partition_stats_smoke
                      PROPERTIES LABELS bench TIMEOUT 300)
 set_tests_properties(bench_baseline_matches_driver PROPERTIES
                      PASS_REGULAR_EXPRESSION "baseline B matches the driver")
+set_tests_properties(bench_run_no_checksum_smoke PROPERTIES
+                     PASS_REGULAR_EXPRESSION "broadcasts=[1-9][0-9]* .* checksum=off")
 
 # The cost of etopt_sim's expressions, where the simulator is built (it links its core).
 if(TARGET etopt_sim_core)

@@ -83,17 +83,29 @@ struct Checksum {
 struct StatsObserver : etopt::NullObserver {
   BroadcastStats stats;
   Checksum checksum;
+  /// false: no checksum (bench_run --no-checksum: the FNV-1a's ~40 ns per broadcast is the
+  /// observer's, on the thread that called run(), so it is in the serial part of a two-thread
+  /// run; samples are still taken, so the plants are caught up as with it).
+  bool hash = true;
   void on_broadcast(const etopt::Broadcast& b) {
     stats(b);
-    checksum.add(b);
+    if (hash) checksum.add(b);
   }
   void on_sample(double t, etopt::SampleView& view) {
+    if (!hash) {
+      for (etopt::Index i = 0; i < view.n(); ++i)
+        sink_ += view.agent(i).x;
+      return;
+    }
     checksum.add(t);
     for (etopt::Index i = 0; i < view.n(); ++i)
       checksum.add(view.agent(i));
     for (etopt::Index l = 0; l < view.m(); ++l)
       checksum.add(view.mu(l));
   }
+
+ private:
+  double sink_ = 0.0;  ///< what --no-checksum's samples read (so that they are taken)
 };
 
 /// Records every broadcast.

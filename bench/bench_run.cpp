@@ -5,6 +5,7 @@
 //   bench_run WORKLOAD [--n N] [--physical off|odeint|exact] [--t-end T] [--baseline]
 //             [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] [--kink-budget B]
 //             [--agent-kink-budget B] [--plant linear|cubic|function] [--write-config DIR]
+//             [--no-checksum]
 //
 // Prints one line of key=value pairs: setup (generation + Driver construction) and run wall
 // times, broadcasts, broadcasts per second and seconds per broadcast of run(), the smallest
@@ -12,7 +13,9 @@
 // KiB and in bytes per agent, the plants' steps (odeint: accepted steps; exact path: closed-form
 // propagations, about one per kink) and right-hand-side evaluations, and a checksum (FNV-1a) of
 // the broadcast sequence and of every agent's final sample (runs with different --threads must
-// print the same checksum). The model is moved into the Driver (no second copy). --threads K
+// print the same checksum; --no-checksum leaves it out and prints checksum=off: the FNV-1a
+// costs ~40 ns per broadcast on the thread that called run(), part of a two-thread run's serial
+// share). The model is moved into the Driver (no second copy). --threads K
 // sets DriverOptions::threads (the plants' batches run on K - 1 workers while the optimisation
 // layer goes on), --kink-budget B DriverOptions::kink_budget (kinks queued per batch),
 // --agent-kink-budget B DriverOptions::agent_kink_budget (kinks queued on one agent).
@@ -56,7 +59,7 @@ void usage(std::FILE* to, const char* argv0) {
                "usage: %s W1|W2|W3|W4 [--n N] [--physical off|odeint|exact] [--t-end T] "
                "[--baseline] [--uniform-gamma] [--r-min-ratio R] [--no-sample] [--threads K] "
                "[--kink-budget B] [--agent-kink-budget B] [--plant linear|cubic|function] "
-               "[--write-config DIR]\n",
+               "[--write-config DIR] [--no-checksum]\n",
                argv0);
 }
 
@@ -177,7 +180,7 @@ int run(int argc, char** argv) {
   Physical physical = Physical::off;
   double t_end = 0.0;
   double r_min_ratio = 0.1;
-  bool baseline = false, uniform = false, sample = true;
+  bool baseline = false, uniform = false, sample = true, hash = true;
   int threads = 1;
   std::size_t kink_budget = 0, agent_kink_budget = 0;
   std::string plant = "linear", config_dir;
@@ -219,6 +222,8 @@ int run(int argc, char** argv) {
       kink_budget = static_cast<std::size_t>(number(a, value(), 1));
     } else if (a == "--agent-kink-budget") {
       agent_kink_budget = static_cast<std::size_t>(number(a, value(), 1));
+    } else if (a == "--no-checksum") {
+      hash = false;
     } else if (a == "--no-sample") {
       sample = false;
     } else if (a == "--plant") {
@@ -289,7 +294,7 @@ int run(int argc, char** argv) {
     const auto t1 = std::chrono::steady_clock::now();
     b.run(horizon, [&](const etopt::Broadcast& x) {
       stats(x);
-      digest.add(x);
+      if (hash) digest.add(x);
     });
     run_s = seconds_since(t1);
     broadcasts = b.broadcasts_total();
@@ -298,6 +303,7 @@ int run(int argc, char** argv) {
       setup_s = seconds_since(t0);
       rss_setup = peak_rss_kib();
       StatsObserver obs;
+      obs.hash = hash;
       cpu0 = cpu_seconds();
       const auto t1 = std::chrono::steady_clock::now();
       driver->run(horizon, sample ? horizon : 0.0, obs);
@@ -331,6 +337,9 @@ int run(int argc, char** argv) {
   }
   const double cpu_s = cpu_seconds() - cpu0;
   const long rss_end = peak_rss_kib();
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(digest.value));
+  const std::string sum = hash ? hex : "off";
   std::printf(
       "workload=%s impl=%s n=%ld physical=%s t_end=%.6g broadcasts=%zu min_agent_bcasts=%zu "
       "generate_s=%.4f setup_s=%.4f run_s=%.4f run_cpu_s=%.4f broadcasts_per_s=%.4g "
@@ -338,7 +347,7 @@ int run(int argc, char** argv) {
       "peak_rss_start_kib=%ld peak_rss_setup_kib=%ld peak_rss_kib=%ld rss_per_agent_b=%.0f "
       "instants=%zu sync_share=%.3f mean_per_instant=%.2f largest_instant=%zu deepest_round=%d "
       "plant_steps=%zu rhs_evaluations=%zu kinks=%zu plant=%s threads=%d phases=%zu "
-      "lane_instants=%zu kept_instants=%zu whole_instants=%zu checksum=%016llx\n",
+      "lane_instants=%zu kept_instants=%zu whole_instants=%zu checksum=%s\n",
       name.c_str(), baseline ? "B" : "etopt", static_cast<long>(agents), to_string(physical),
       horizon, broadcasts, least, gen_s, setup_s, run_s, cpu_s,
       static_cast<double>(broadcasts) / run_s, run_s / static_cast<double>(broadcasts),
@@ -348,7 +357,7 @@ int run(int argc, char** argv) {
       static_cast<double>(stats.total) / static_cast<double>(stats.instants), stats.largest_instant,
       stats.deepest_round, plant_steps, rhs_evaluations, kinks, plant.c_str(), threads, part.phases,
       part.lane_instants, part.kept_instants, part.whole_instants,
-      static_cast<unsigned long long>(digest.value));
+      sum.c_str());
   return 0;
 }
 
