@@ -356,8 +356,7 @@ int run(int argc, char** argv) {
       static_cast<double>(stats.sync) / static_cast<double>(stats.total),
       static_cast<double>(stats.total) / static_cast<double>(stats.instants), stats.largest_instant,
       stats.deepest_round, plant_steps, rhs_evaluations, kinks, plant.c_str(), threads, part.phases,
-      part.lane_instants, part.kept_instants, part.whole_instants,
-      sum.c_str());
+      part.lane_instants, part.kept_instants, part.whole_instants, sum.c_str());
   return 0;
 }
 
