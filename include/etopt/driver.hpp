@@ -45,6 +45,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -1532,6 +1533,8 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
         const Broadcast b{T, a, a >= nn, hot_[static_cast<std::size_t>(a)].cause, v, round};
         if constexpr (Spec)
           L.events.push_back(b);
+        else if (L.defer != nullptr)
+          L.defer->push_back(b);
         else
           obs.on_broadcast(b);
       }
@@ -1915,9 +1918,9 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       roll_back_from(lanes_[1], b);
     }
   }
-  /// Hands both lanes' remaining instants to obs in time order and forgets their undo records.
-  template <class Obs>
-  void commit(Obs& obs) {
+  /// Appends both lanes' remaining instants' broadcasts to handed_ in time order and forgets
+  /// their undo records.
+  void commit() {
     std::size_t i[2] = {0, 0};
     for (;;) {
       int k = -1;
@@ -1928,8 +1931,8 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       Lane& L = lanes_[k];
       const std::size_t e0 = L.ran[i[k]].events;
       const std::size_t e1 = i[k] + 1 < L.ran.size() ? L.ran[i[k] + 1].events : L.events.size();
-      for (std::size_t e = e0; e < e1; ++e)
-        obs.on_broadcast(L.events[e]);
+      handed_.insert(handed_.end(), L.events.begin() + static_cast<std::ptrdiff_t>(e0),
+                     L.events.begin() + static_cast<std::ptrdiff_t>(e1));
       ++i[k];
     }
     for (auto& L : lanes_) {
@@ -1939,6 +1942,15 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       L.undo.clear();
       L.events.clear();
     }
+  }
+  /// The committed broadcasts to obs, in order (handed_: the last phase's and the instants on
+  /// the whole queue after it). On the calling thread, during the next phase once its own lane
+  /// is done (while the other lane may still run), before a sample and at the loop's end.
+  template <class Obs>
+  void hand_over(Obs& obs) {
+    for (const auto& b : handed_)
+      obs.on_broadcast(b);
+    handed_.clear();
   }
   /// Clears every record's ids and restarts the lanes' and the serial loop's (before and after
   /// the partitioned loop, and when a lane's would come near id_limit_).
@@ -2027,13 +2039,20 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
                        Obs& obs) {
     struct Rejoin {
       Driver* d;
-      ~Rejoin() { d->split_end(); }
+      ~Rejoin() {
+        d->lanes_[0].defer = nullptr;
+        d->handed_.clear();  // (empty unless the run is left by an exception)
+        d->split_end();
+      }
     } const rejoin{this};
+    lanes_[0].defer = &handed_;
+    const auto caller = std::this_thread::get_id();
     stretch_ = 0;
     for (;;) {
       const double ts = sample_time(k, grid, t_end);
       const double G = split_.top_key();
       if (ts <= t_end && ts < G) {
+        hand_over(obs);
         take_sample(ts, k, view, obs);
         continue;
       }
@@ -2048,11 +2067,22 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       // the end of the phase.
       batch_now_ =
           std::max(lanes_[0].kink_log.size(), lanes_[1].kink_log.size()) >= lane_kink_budget_;
-      pool_->parallel_for(2, [this, limit](std::size_t j) { run_lane(j, limit); });
+      // The calling thread hands the last phase's broadcasts to obs once its own lane is done,
+      // while the other lane may still run (usually the later one: a worker starts its lane a
+      // wake-up later); obs is called on the calling thread only, and reads only the broadcast.
+      bool handed = false;
+      pool_->parallel_for(2, [&, limit](std::size_t j) {
+        run_lane(j, limit);
+        if (std::this_thread::get_id() == caller && !handed) {
+          handed = true;
+          hand_over(obs);
+        }
+      });
+      if (!handed) hand_over(obs);  // (a worker ran both lanes)
       const std::size_t ran = lanes_[0].ran.size() + lanes_[1].ran.size();
       settle();
       const std::size_t kept = lanes_[0].ran.size() + lanes_[1].ran.size();
-      commit(obs);
+      commit();
       ++stats_.phases;
       stats_.lane_instants += ran;
       stats_.kept_instants += kept;
@@ -2077,8 +2107,10 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
         if (T > t_end || (ts2 <= t_end && ts2 < T)) break;
         instant_in<false>(lanes_[0], split_, T, obs);
         ++stats_.whole_instants;
+        if (handed_.size() >= kHandOver) hand_over(obs);  // (long stretches: bounded memory)
       }
     }
+    hand_over(obs);
     lane_batches();
   }
 
@@ -2472,6 +2504,9 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     };
     std::vector<Ran> ran;
     std::vector<Broadcast> events;
+    /// Not null: the broadcasts of its instants on the whole queue go here, not to the observer
+    /// (lane 0 in the partitioned loop: its handed_, behind the phase they follow).
+    std::vector<Broadcast>* defer = nullptr;
     std::size_t kinks = 0;  ///< kinks of the instants in `ran` (kinks_ gets them at commit)
     /// The kinks of the lane's plants (agents [plant_lo, plant_hi)) since its last batch,
     /// committed ones first (lane_batch()).
@@ -2499,7 +2534,10 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
   bool batch_now_ = false;            ///< this phase starts with both lanes' batches
   PartitionStats stats_;
   std::size_t stretch_ = 0;  ///< run_partitioned(): the last stretch on the whole queue
-  double window_ = 1e-6;     ///< a phase's span of time (run_partitioned())
+  /// run_partitioned(): the committed broadcasts not yet handed to the observer (hand_over())
+  std::vector<Broadcast> handed_;
+  static constexpr std::size_t kHandOver = 16384;  ///< more in handed_: to the observer at once
+  double window_ = 1e-6;                           ///< a phase's span of time (run_partitioned())
   static constexpr std::size_t kLaneInstants = 2048;  ///< at most per lane and phase
   static constexpr std::size_t kMinKept = 64;         ///< per phase, on average, or the serial loop
   static constexpr Index kMinPartition = 4096;        ///< fewer agents and constraints: serial
