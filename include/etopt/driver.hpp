@@ -164,7 +164,6 @@ class SampleView {
   virtual bool agent_active(Index i) const = 0;
 };
 
-/// An observer that ignores everything; derive from it and hide what you need.
 /// What the partitioned loop did in a Driver's runs so far (Driver::partition_stats()): it runs
 /// with DriverOptions::threads >= 2 on problems whose slots split into two lanes with little
 /// between them (threshold-family rules, no timed changes left; see driver.hpp).
@@ -176,6 +175,7 @@ struct PartitionStats {
   std::size_t whole_instants = 0;  ///< instants on the whole queue between phases
 };
 
+/// An observer that ignores everything; derive from it and hide what you need.
 struct NullObserver {
   void on_sample(double /*t*/, SampleView& /*view*/) {}
   void on_broadcast(const Broadcast& /*b*/) {}
