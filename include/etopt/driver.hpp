@@ -1696,7 +1696,7 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     const auto& r = L.ran[keep];
     for (std::size_t u = L.undo.size(); u-- > r.undo;) {
       const auto& s = L.undo[u];
-      hot_[static_cast<std::size_t>(s.id)] = s.hot;
+      static_cast<HotState&>(hot_[static_cast<std::size_t>(s.id)]) = s.hot;
       if (s.id < n())
         agents_[static_cast<std::size_t>(s.id)].restore_line(s.line);
       else
@@ -2442,11 +2442,11 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
   /// residual C y~ - d, the incremental updates since its last exact recompute and a copy of
   /// its virtual agent's mu~ (so that a real agent's g reads one line per constraint, not two:
   /// at n = 1e5 on W3 0.8 fewer last-level misses per broadcast in cachegrind's 4 MiB model).
-  struct alignas(64) Hot {
+  /// Hot's part that instants write (a lane's undo record saves this part only).
+  struct HotState {
     std::uint32_t fired = 0, stamp = 0, touched = 0;
     std::uint32_t window_count = 0;  ///< broadcasts in the rate window; saturates at 2^32 - 1
     double window_start = 0.0;       ///< the rate window's start (check_broadcast)
-    typename Trigger<double>::Local trigger;
     union {
       struct {
         double a, b;
@@ -2466,7 +2466,10 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       std::uint32_t updates;
     } per = {0};
   };
-  static_assert(sizeof(Hot) == 64, "one cache line per agent");
+  struct alignas(64) Hot : HotState {
+    typename Trigger<double>::Local trigger;  ///< set at construction only
+  };
+  static_assert(sizeof(HotState) == 48 && sizeof(Hot) == 64, "one cache line per agent");
   std::vector<Hot> hot_;
   /// A kink of real agent `agent`'s plant (the kink logs).
   struct LoggedKink {
@@ -2488,13 +2491,15 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     // ---- a lane of the partitioned loop ----
     detail::EventTree* queue = nullptr;       ///< its interior's queue, by slot - base_slot
     std::size_t base_slot = 0, end_slot = 0;  ///< its interior: slots [base_slot, end_slot)
-    /// An id's state before the lane's current instants wrote it (one per id and instant).
+    /// An id's state before the lane's current instants wrote it (one per id and instant;
+    /// 128 bytes, two cache lines: with all of Hot and its alignment, 192).
     struct Saved {
-      Hot hot;
+      HotState hot;
       detail::BroadcastLine<double> line;
       double key;
       Index id;
     };
+    static_assert(sizeof(Saved) == 128, "two cache lines per undo record");
     std::vector<Saved> undo;
     /// One per instant the lane ran since the last commit: its time and where its undo
     /// records, broadcasts and kink count started.
