@@ -1845,7 +1845,9 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       }
     }
   }
-  std::size_t lane_of_plant(Index a) const noexcept { return a < lanes_[1].plant_lo ? 0 : 1; }
+  /// (Not from lanes_[1].plant_lo: that shares a cache line with lane 1's kink log, which lane
+  /// 1 writes all the time - a line moved between the threads at every kink of lane 0.)
+  std::size_t lane_of_plant(Index a) const noexcept { return a < plant_cut_ ? 0 : 1; }
   /// Lane L's committed kinks (all of its log: only called between phases) through its plants,
   /// grouped by plant as start_batch()'s batches are, on the lane's thread; each plant is left
   /// at its last kink.
@@ -1998,6 +2000,7 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     lanes_[0].plant_lo = 0;
     lanes_[0].plant_hi = lanes_[1].plant_lo = cut;
     lanes_[1].plant_hi = n();
+    plant_cut_ = cut;
     lane_kink_budget_ = std::max<std::size_t>(kink_budget_ / 2, 1);
     if (options_.physical) {
       // Everything logged so far goes through the plants first (the lanes keep their own
@@ -2535,6 +2538,7 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
   std::pair<std::size_t, std::size_t> split_at_{0, 0};  ///< split_plan()
   bool split_planned_ = false;
   bool split_on_ = false;             ///< inside run_partitioned(): set_rate() logs kinks by lane
+  Index plant_cut_ = 0;               ///< lanes_[1].plant_lo (read by both lanes)
   std::size_t lane_kink_budget_ = 1;  ///< a lane's logged kinks before its batch
   bool batch_now_ = false;            ///< this phase starts with both lanes' batches
   PartitionStats stats_;
