@@ -81,11 +81,13 @@ struct Checksum {
 /// Every agent's sample, every multiplier and every broadcast into a Checksum, plus
 /// BroadcastStats.
 struct StatsObserver : etopt::NullObserver {
+  /// Its on_broadcast uses only its own state: the partitioned loop may call it on a worker.
+  static constexpr bool broadcasts_on_any_thread = true;
   BroadcastStats stats;
   Checksum checksum;
   /// false: no checksum (bench_run --no-checksum: the FNV-1a's ~40 ns per broadcast is the
-  /// observer's, on the thread that called run(), so it is in the serial part of a two-thread
-  /// run; samples are still taken, so the plants are caught up as with it).
+  /// observer's, between or beside the lanes of a two-thread run; samples are still taken, so
+  /// the plants are caught up as with it).
   bool hash = true;
   void on_broadcast(const etopt::Broadcast& b) {
     stats(b);

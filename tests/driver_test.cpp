@@ -11,10 +11,14 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
+#include <memory>
 #include <string>
+#include <thread>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
@@ -717,13 +721,39 @@ Chain chain(Index n, std::uint64_t seed, bool uniform_gamma = false) {
   return {std::move(problem), graph, x0, tp};
 }
 
+/// A Recorder that the partitioned loop may call on a worker (broadcasts_on_any_thread): it
+/// notes on which threads its calls came and whether two ever overlapped.
+struct AnyThreadRecorder : Recorder {
+  static constexpr bool broadcasts_on_any_thread = true;
+  struct Seen {
+    std::atomic<int> inside{0};
+    std::atomic<bool> overlapped{false};
+    std::atomic<std::size_t> elsewhere{0};  ///< broadcasts on another thread than caller
+    std::atomic<bool> sample_elsewhere{false};
+  };
+  std::thread::id caller = std::this_thread::get_id();
+  std::unique_ptr<Seen> seen = std::make_unique<Seen>();
+  void on_broadcast(const Broadcast& b) {
+    if (seen->inside.fetch_add(1) != 0) seen->overlapped = true;
+    if (std::this_thread::get_id() != caller) ++seen->elsewhere;
+    Recorder::on_broadcast(b);
+    seen->inside.fetch_sub(1);
+  }
+  void on_sample(double t, etopt::SampleView& view) {
+    if (std::this_thread::get_id() != caller) seen->sample_elsewhere = true;
+    Recorder::on_sample(t, view);
+  }
+};
+
+template <class Rec = Recorder>
 struct PartitionRun {
-  Recorder rec;
+  Rec rec;
   etopt::PartitionStats stats;
   std::size_t kinks = 0;
 };
-PartitionRun partition_run(const Chain& c, int threads, DriverOptions opt, double t_end,
-                           double output_dt, std::uint32_t id_limit = 0) {
+template <class Rec = Recorder>
+PartitionRun<Rec> partition_run(const Chain& c, int threads, DriverOptions opt, double t_end,
+                                double output_dt, std::uint32_t id_limit = 0) {
   opt.threads = threads;
   opt.partition = DriverOptions::Partition::always;
   const Index N = c.problem.n() + c.problem.m();
@@ -733,7 +763,7 @@ PartitionRun partition_run(const Chain& c, int threads, DriverOptions opt, doubl
                         etopt::LadrcObserver<double>(), c.x0[i]);
   Driver<LinearPlant> d(c.problem, c.graph, Trigger<double>(c.tp, N), std::move(agents), opt);
   if (id_limit > 0) etopt::detail::DriverTestAccess<Driver<LinearPlant>>::set_id_limit(d, id_limit);
-  PartitionRun r;
+  PartitionRun<Rec> r;
   r.rec.keep_samples = true;
   d.run(t_end, output_dt, r.rec);
   r.stats = d.partition_stats();
@@ -742,7 +772,9 @@ PartitionRun partition_run(const Chain& c, int threads, DriverOptions opt, doubl
 }
 
 /// Every broadcast (all fields) and every sample (all fields, every agent and multiplier) equal.
-void expect_identical(const PartitionRun& ref, const PartitionRun& other, const std::string& what) {
+template <class RecA, class RecB>
+void expect_identical(const PartitionRun<RecA>& ref, const PartitionRun<RecB>& other,
+                      const std::string& what) {
   ASSERT_EQ(other.rec.broadcasts.size(), ref.rec.broadcasts.size()) << what;
   for (std::size_t k = 0; k < ref.rec.broadcasts.size(); ++k) {
     const auto &a = ref.rec.broadcasts[k], &b = other.rec.broadcasts[k];
@@ -788,6 +820,23 @@ TEST(Partition, SameBroadcastsAndSamplesAsTheSerialLoop) {
   }
 }
 
+// An observer that lets its broadcasts come on any thread gets the same calls in the same
+// order, never two at once, and its samples still on the calling thread.
+TEST(Partition, AnObserverOnAnyThreadSeesTheSameCallsInOrder) {
+  const Chain c = chain(4000, 5);
+  const auto opt = etopt_test::optimisation_only();
+  const auto serial = partition_run(c, 1, opt, 0.6, 0.1);
+  const auto other = partition_run<AnyThreadRecorder>(c, 2, opt, 0.6, 0.1);
+  EXPECT_EQ(other.stats.runs, 1u);
+  EXPECT_GT(other.stats.kept_instants, 1000u);
+  EXPECT_FALSE(other.rec.seen->overlapped.load());
+  EXPECT_FALSE(other.rec.seen->sample_elsewhere.load());
+  expect_identical(serial, other, "broadcasts on any thread");
+  // (Which thread ends its lane first is the scheduler's: not asserted, only reported.)
+  std::printf("broadcasts on a worker: %zu of %zu\n", other.rec.seen->elsewhere.load(),
+              other.rec.broadcasts.size());
+}
+
 // Under one gamma for all agents every instant is every agent's, a border instant: no lane
 // instant is kept, the whole queue runs them (in stretches that grow while phases keep
 // nothing), with the same results.
@@ -817,18 +866,25 @@ TEST(Partition, PlantsGiveTheSameSamples) {
   }
 }
 
+struct Stop {};
+/// Throws Stop at its budget's broadcast.
+struct Stopping : Recorder {
+  std::size_t budget = 0;
+  void on_broadcast(const Broadcast& b) {
+    Recorder::on_broadcast(b);
+    if (broadcasts.size() == budget) throw Stop{};
+  }
+};
+/// The same, on a worker where the phase's broadcasts reach it there.
+struct StoppingAnywhere : Stopping {
+  static constexpr bool broadcasts_on_any_thread = true;
+};
+
 // An observer that stops the run (etopt_sim's broadcast budget) sees the same broadcasts and
-// samples as with the serial loop: the lanes' broadcasts reach it in the serial order.
+// samples as with the serial loop: the lanes' broadcasts reach it in the serial order, also
+// where it throws on a worker.
 TEST(Partition, AnObserverThatStopsTheRunSeesTheSameBroadcasts) {
   const Chain c = chain(300, 17);
-  struct Stop {};
-  struct Stopping : Recorder {
-    std::size_t budget = 0;
-    void on_broadcast(const Broadcast& b) {
-      Recorder::on_broadcast(b);
-      if (broadcasts.size() == budget) throw Stop{};
-    }
-  };
   std::vector<Stopping> seen(2);
   for (int k = 0; k < 2; ++k) {
     DriverOptions opt = etopt_test::optimisation_only();
@@ -840,13 +896,26 @@ TEST(Partition, AnObserverThatStopsTheRunSeesTheSameBroadcasts) {
     seen[k].budget = 30011;
     EXPECT_THROW(d.run(5.0, 0.05, seen[k]), Stop);
   }
-  ASSERT_EQ(seen[1].broadcasts.size(), 30011u);
-  EXPECT_EQ(seen[1].sample_times, seen[0].sample_times);
-  for (std::size_t k = 0; k < seen[0].broadcasts.size(); ++k)
-    ASSERT_TRUE(seen[0].broadcasts[k].t == seen[1].broadcasts[k].t &&
-                seen[0].broadcasts[k].agent == seen[1].broadcasts[k].agent &&
-                seen[0].broadcasts[k].value == seen[1].broadcasts[k].value)
-        << "broadcast " << k;
+  StoppingAnywhere anywhere;
+  {
+    DriverOptions opt = etopt_test::optimisation_only();
+    opt.threads = 2;
+    opt.partition = DriverOptions::Partition::always;
+    const Index N = c.problem.n() + c.problem.m();
+    Driver<LinearPlant> d(c.problem, c.graph, Trigger<double>(c.tp, N),
+                          etopt_test::plain_agents(c.x0), opt);
+    anywhere.budget = 30011;
+    EXPECT_THROW(d.run(5.0, 0.05, anywhere), Stop);
+  }
+  for (const Stopping* s : std::vector<const Stopping*>{&seen[1], &anywhere}) {
+    ASSERT_EQ(s->broadcasts.size(), 30011u);
+    EXPECT_EQ(s->sample_times, seen[0].sample_times);
+    for (std::size_t k = 0; k < seen[0].broadcasts.size(); ++k)
+      ASSERT_TRUE(seen[0].broadcasts[k].t == s->broadcasts[k].t &&
+                  seen[0].broadcasts[k].agent == s->broadcasts[k].agent &&
+                  seen[0].broadcasts[k].value == s->broadcasts[k].value)
+          << "broadcast " << k;
+  }
 }
 
 }  // namespace

@@ -47,6 +47,7 @@
 #include <string>
 #include <thread>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -176,12 +177,29 @@ struct PartitionStats {
 };
 
 /// An observer that ignores everything; derive from it and hide what you need.
+///
+/// Every call comes on the thread that called Driver::run(), unless the observer type says
+/// `static constexpr bool broadcasts_on_any_thread = true;`: then, in the partitioned loop,
+/// on_broadcast may come on one of the driver's workers instead (whichever thread finished its
+/// lane of the phase first). The calls never overlap, keep their order, and each one sees the
+/// effects of the calls before it; run() returns after the last. Such an on_broadcast must use
+/// only its argument and the observer's own state (no driver calls, nothing thread-affine).
+/// The other calls stay on the calling thread.
 struct NullObserver {
   void on_sample(double /*t*/, SampleView& /*view*/) {}
   void on_broadcast(const Broadcast& /*b*/) {}
   void on_warning(const std::string& /*text*/) {}
   void on_scenario(double /*t*/, SampleView& /*view*/, const ScenarioChange& /*change*/) {}
 };
+
+namespace detail {
+/// Obs::broadcasts_on_any_thread, false where absent (NullObserver).
+template <class Obs, class = void>
+struct BroadcastsOnAnyThread : std::false_type {};
+template <class Obs>
+struct BroadcastsOnAnyThread<Obs, std::void_t<decltype(Obs::broadcasts_on_any_thread)>>
+    : std::bool_constant<Obs::broadcasts_on_any_thread> {};
+}  // namespace detail
 
 namespace detail {
 /// Access to a Driver's internals for the library's own tests (tests/driver_test.cpp); not an
@@ -2070,18 +2088,23 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       // the end of the phase.
       batch_now_ =
           std::max(lanes_[0].kink_log.size(), lanes_[1].kink_log.size()) >= lane_kink_budget_;
-      // The calling thread hands the last phase's broadcasts to obs once its own lane is done,
-      // while the other lane may still run (usually the later one: a worker starts its lane a
-      // wake-up later); obs is called on the calling thread only, and reads only the broadcast.
-      bool handed = false;
+      // The last phase's broadcasts go to obs while the other lane may still run: on the
+      // thread whose lane ends first where obs allows any thread, else on the calling thread
+      // once its own lane is done (usually the earlier one too: a worker starts its lane a
+      // wake-up later). obs reads only the broadcast; parallel_for's start and join order the
+      // calls between threads.
+      std::atomic<bool> handed{false};
       pool_->parallel_for(2, [&, limit](std::size_t j) {
         run_lane(j, limit);
-        if (std::this_thread::get_id() == caller && !handed) {
-          handed = true;
+        if constexpr (detail::BroadcastsOnAnyThread<Obs>::value) {
+          if (!handed.exchange(true, std::memory_order_relaxed)) hand_over(obs);
+        } else if (std::this_thread::get_id() == caller &&
+                   !handed.load(std::memory_order_relaxed)) {
+          handed.store(true, std::memory_order_relaxed);
           hand_over(obs);
         }
       });
-      if (!handed) hand_over(obs);  // (a worker ran both lanes)
+      if (!handed.load(std::memory_order_relaxed)) hand_over(obs);  // (a worker ran both lanes)
       const std::size_t ran = lanes_[0].ran.size() + lanes_[1].ran.size();
       settle();
       const std::size_t kept = lanes_[0].ran.size() + lanes_[1].ran.size();
