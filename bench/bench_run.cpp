@@ -347,7 +347,7 @@ int run(int argc, char** argv) {
       "peak_rss_start_kib=%ld peak_rss_setup_kib=%ld peak_rss_kib=%ld rss_per_agent_b=%.0f "
       "instants=%zu sync_share=%.3f mean_per_instant=%.2f largest_instant=%zu deepest_round=%d "
       "plant_steps=%zu rhs_evaluations=%zu kinks=%zu plant=%s threads=%d phases=%zu "
-      "lane_instants=%zu kept_instants=%zu whole_instants=%zu checksum=%s\n",
+      "lane_instants=%zu kept_instants=%zu whole_instants=%zu recuts=%zu checksum=%s\n",
       name.c_str(), baseline ? "B" : "etopt", static_cast<long>(agents), to_string(physical),
       horizon, broadcasts, least, gen_s, setup_s, run_s, cpu_s,
       static_cast<double>(broadcasts) / run_s, run_s / static_cast<double>(broadcasts),
@@ -356,7 +356,7 @@ int run(int argc, char** argv) {
       static_cast<double>(stats.sync) / static_cast<double>(stats.total),
       static_cast<double>(stats.total) / static_cast<double>(stats.instants), stats.largest_instant,
       stats.deepest_round, plant_steps, rhs_evaluations, kinks, plant.c_str(), threads, part.phases,
-      part.lane_instants, part.kept_instants, part.whole_instants, sum.c_str());
+      part.lane_instants, part.kept_instants, part.whole_instants, part.recuts, sum.c_str());
   return 0;
 }
 

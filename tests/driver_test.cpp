@@ -31,6 +31,10 @@ struct etopt::detail::DriverTestAccess<etopt::Driver<etopt::LinearPlant>> {
   static void set_id_limit(etopt::Driver<etopt::LinearPlant>& d, std::uint32_t limit) {
     d.id_limit_ = limit;
   }
+  /// The partitioned loop moves its cut every `phases` phases, whatever the lanes' times.
+  static void move_cut_every(etopt::Driver<etopt::LinearPlant>& d, std::size_t phases) {
+    d.recut_test_ = phases;
+  }
 };
 
 namespace {
@@ -753,7 +757,8 @@ struct PartitionRun {
 };
 template <class Rec = Recorder>
 PartitionRun<Rec> partition_run(const Chain& c, int threads, DriverOptions opt, double t_end,
-                                double output_dt, std::uint32_t id_limit = 0) {
+                                double output_dt, std::uint32_t id_limit = 0,
+                                bool move_cut = false) {
   opt.threads = threads;
   opt.partition = DriverOptions::Partition::always;
   const Index N = c.problem.n() + c.problem.m();
@@ -763,6 +768,7 @@ PartitionRun<Rec> partition_run(const Chain& c, int threads, DriverOptions opt, 
                         etopt::LadrcObserver<double>(), c.x0[i]);
   Driver<LinearPlant> d(c.problem, c.graph, Trigger<double>(c.tp, N), std::move(agents), opt);
   if (id_limit > 0) etopt::detail::DriverTestAccess<Driver<LinearPlant>>::set_id_limit(d, id_limit);
+  if (move_cut) etopt::detail::DriverTestAccess<Driver<LinearPlant>>::move_cut_every(d, 8);
   PartitionRun<Rec> r;
   r.rec.keep_samples = true;
   d.run(t_end, output_dt, r.rec);
@@ -817,6 +823,26 @@ TEST(Partition, SameBroadcastsAndSamplesAsTheSerialLoop) {
     EXPECT_GT(other.stats.kept_instants, id_limit == 0 ? 1000u : 0u) << what;
     EXPECT_GT(other.stats.whole_instants, 0u) << what;
     expect_identical(serial, other, what);
+  }
+}
+
+// The cut between the lanes moves where one lane is slower (balance_lanes()); here it moves
+// every 8 phases, back and forth, with the plants off and on: the same broadcasts, samples and
+// kinks as the serial loop.
+TEST(Partition, MovingTheCutKeepsTheResults) {
+  const Chain c = chain(4000, 5);
+  for (bool physical : {false, true}) {
+    const auto opt = physical ? DriverOptions{} : etopt_test::optimisation_only();
+    const auto serial = partition_run(c, 1, opt, 0.6, 0.1);
+    const auto moved = partition_run(c, 2, opt, 0.6, 0.1, 0, true);
+    const auto still = partition_run(c, 2, opt, 0.6, 0.1);
+    const std::string what = physical ? "plants on" : "plants off";
+    EXPECT_GT(moved.stats.recuts, 2u) << what;
+    EXPECT_EQ(moved.stats.runs, 1u) << what;
+    EXPECT_GT(moved.stats.kept_instants, 1000u) << what;
+    EXPECT_LT(still.stats.phases, 256u) << what << ": no chance to move it";
+    EXPECT_EQ(still.stats.recuts, 0u) << what;
+    expect_identical(serial, moved, what);
   }
 }
 

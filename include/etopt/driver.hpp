@@ -35,6 +35,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -174,6 +175,7 @@ struct PartitionStats {
   std::size_t lane_instants = 0;   ///< instants the lanes ran
   std::size_t kept_instants = 0;   ///< of them committed (the rest were rolled back)
   std::size_t whole_instants = 0;  ///< instants on the whole queue between phases
+  std::size_t recuts = 0;          ///< moves of the cut between the lanes (balance_lanes())
 };
 
 /// An observer that ignores everything; derive from it and hide what you need.
@@ -814,6 +816,7 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     });
     d_ = problem_.d();
     split_planned_ = false;
+    split_mid_ = 0;
   }
 
   double residual_exact(Index l) const {
@@ -1784,7 +1787,7 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
   /// (a constraint) - lies on its side of the middle slot; each interior reaches from its end
   /// of the slots to its first slot that is not.
   std::pair<std::size_t, std::size_t> split_plan() const {
-    const std::size_t N = static_cast<std::size_t>(n() + m()), mid = N / 2;
+    const std::size_t N = static_cast<std::size_t>(n() + m()), mid = split_mid();
     // Each constraint's members' slot range first (O(entries), not O(entries x row size)).
     std::vector<std::pair<std::size_t, std::size_t>> span(static_cast<std::size_t>(m()));
     for (Index l = 0; l < m(); ++l) {
@@ -1818,6 +1821,11 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     }
     if (4 * lo < N || 4 * (N - hi) < N) return {0, 0};
     return {lo, hi};
+  }
+  /// The slot the lanes are cut at (split_mid_; the middle one until balance_lanes() moves it).
+  std::size_t split_mid() const noexcept {
+    const std::size_t N = static_cast<std::size_t>(n() + m());
+    return split_mid_ > 0 && split_mid_ < N ? split_mid_ : N / 2;
   }
   bool partition_ready() const {
     using P = DriverOptions::Partition;
@@ -2011,9 +2019,9 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       if (L.sort.bound() != N) L.sort = detail::SweepSort(N);
     }
     // The lanes' plants: agent slots are increasing in the agent id (Topology), so those below
-    // the middle slot are agents [0, plant_lo of lane 1).
+    // the cut's slot are agents [0, plant_lo of lane 1).
     Index cut = 0;
-    while (cut < n() && queue_slot(cut) < N / 2)
+    while (cut < n() && queue_slot(cut) < split_mid())
       ++cut;
     lanes_[0].plant_lo = 0;
     lanes_[0].plant_hi = lanes_[1].plant_lo = cut;
@@ -2053,6 +2061,44 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       p = typename Split::Part();
     restart_ids();
   }
+  /// Every kBalancePhases phases: where one lane took more than kImbalance longer than the
+  /// other for the same spans of time (here: one vCPU slower than the other for seconds), the
+  /// cut moves half the way to where both would have ended together, by slots (at least N / 128
+  /// of them, within the middle quarter). Results do not depend on the cut, only the time.
+  void balance_lanes() {
+    using Seconds = std::chrono::duration<double>;
+    const double t0 = Seconds(lanes_[0].busy).count(), t1 = Seconds(lanes_[1].busy).count();
+    lanes_[0].busy = lanes_[1].busy = {};
+    balance_phases_ = 0;
+    const double N = static_cast<double>(n() + m()), mid = static_cast<double>(split_mid());
+    double next = mid;
+    if (recut_test_ > 0) {  // (a test: back and forth between 0.42 N and 0.58 N)
+      next = mid < N / 2 ? 0.58 * N : 0.42 * N;
+    } else {
+      if (!(t0 > 0 && t1 > 0) || std::abs(t0 - t1) < kImbalance * (t0 + t1)) return;
+      const double v0 = mid / t0, v1 = (N - mid) / t1;  // slots per second of each lane
+      next = std::clamp(mid + 0.5 * (N * v0 / (v0 + v1) - mid), 0.375 * N, 0.625 * N);
+      if (std::abs(next - mid) < N / 128) return;
+    }
+    recut(static_cast<std::size_t>(next));
+  }
+  /// Cuts the lanes at slot `mid` instead (between phases; nothing if they would not split).
+  void recut(std::size_t mid) {
+    const std::size_t old = split_mid_;
+    split_mid_ = mid;
+    const auto at = split_plan();
+    if (at.first == 0) {
+      split_mid_ = old;
+      return;
+    }
+    lane_batches();  // (each lane's plants change)
+    split_end();
+    split_at_ = at;
+    split_planned_ = true;
+    split_begin();
+    --stats_.runs;  // (counted again by split_begin())
+    ++stats_.recuts;
+  }
   /// run()'s loop, partitioned: phases of the two lanes side by side, each followed by one
   /// instant on the whole queue (the border instant that ended it, or the next one).
   template <class Obs>
@@ -2069,6 +2115,8 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     lanes_[0].defer = &handed_;
     const auto caller = std::this_thread::get_id();
     stretch_ = 0;
+    balance_phases_ = 0;
+    lanes_[0].busy = lanes_[1].busy = {};
     for (;;) {
       const double ts = sample_time(k, grid, t_end);
       const double G = split_.top_key();
@@ -2095,7 +2143,9 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       // calls between threads.
       std::atomic<bool> handed{false};
       pool_->parallel_for(2, [&, limit](std::size_t j) {
+        const auto begin = std::chrono::steady_clock::now();
         run_lane(j, limit);
+        lanes_[j].busy += std::chrono::steady_clock::now() - begin;
         if constexpr (detail::BroadcastsOnAnyThread<Obs>::value) {
           if (!handed.exchange(true, std::memory_order_relaxed)) hand_over(obs);
         } else if (std::this_thread::get_id() == caller &&
@@ -2135,6 +2185,7 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
         ++stats_.whole_instants;
         if (handed_.size() >= kHandOver) hand_over(obs);  // (long stretches: bounded memory)
       }
+      if (++balance_phases_ >= (recut_test_ > 0 ? recut_test_ : kBalancePhases)) balance_lanes();
     }
     hand_over(obs);
     lane_batches();
@@ -2550,6 +2601,7 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     /// phase's limit or its queue's end (windowed); at kLaneInstants (capped).
     double stopped = std::numeric_limits<double>::infinity();
     bool windowed = false, capped = false;
+    std::chrono::steady_clock::duration busy{};  ///< its phases' time since balance_lanes()
   };
   std::vector<Rescheduled> rescheduled_;  ///< all-agent reschedulings (queue_all_keys())
   Lane serial_;                ///< the lists and ids of instant() outside the partitioned loop
@@ -2560,8 +2612,14 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
   Split split_;
   std::pair<std::size_t, std::size_t> split_at_{0, 0};  ///< split_plan()
   bool split_planned_ = false;
-  bool split_on_ = false;             ///< inside run_partitioned(): set_rate() logs kinks by lane
-  Index plant_cut_ = 0;               ///< lanes_[1].plant_lo (read by both lanes)
+  bool split_on_ = false;           ///< inside run_partitioned(): set_rate() logs kinks by lane
+  Index plant_cut_ = 0;             ///< lanes_[1].plant_lo (read by both lanes)
+  std::size_t split_mid_ = 0;       ///< the cut's slot (0: the middle one; split_mid())
+  std::size_t balance_phases_ = 0;  ///< phases since balance_lanes()
+  static constexpr std::size_t kBalancePhases = 256;
+  static constexpr double kImbalance = 0.05;  ///< |t0 - t1| / (t0 + t1) that moves the cut
+  /// (DriverTestAccess: > 0 moves the cut every recut_test_ phases, whatever the times)
+  std::size_t recut_test_ = 0;
   std::size_t lane_kink_budget_ = 1;  ///< a lane's logged kinks before its batch
   bool batch_now_ = false;            ///< this phase starts with both lanes' batches
   PartitionStats stats_;
