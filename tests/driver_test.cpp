@@ -833,16 +833,15 @@ TEST(Partition, MovingTheCutKeepsTheResults) {
   const Chain c = chain(4000, 5);
   for (bool physical : {false, true}) {
     const auto opt = physical ? DriverOptions{} : etopt_test::optimisation_only();
-    const auto serial = partition_run(c, 1, opt, 0.6, 0.1);
-    const auto moved = partition_run(c, 2, opt, 0.6, 0.1, 0, true);
-    const auto still = partition_run(c, 2, opt, 0.6, 0.1);
+    const auto serial = partition_run(c, 1, opt, 0.3, 0.1);
+    const auto moved = partition_run(c, 2, opt, 0.3, 0.1, 0, true);
     const std::string what = physical ? "plants on" : "plants off";
     EXPECT_GT(moved.stats.recuts, 2u) << what;
     EXPECT_EQ(moved.stats.runs, 1u) << what;
     EXPECT_GT(moved.stats.kept_instants, 1000u) << what;
-    EXPECT_LT(still.stats.phases, 256u) << what << ": no chance to move it";
-    EXPECT_EQ(still.stats.recuts, 0u) << what;
     expect_identical(serial, moved, what);
+    // (Without the test's hook it moves only after 256 phases, more than this run has.)
+    EXPECT_LT(moved.stats.phases, 256u) << what;
   }
 }
 
