@@ -201,9 +201,7 @@ struct BroadcastsOnAnyThread : std::false_type {};
 template <class Obs>
 struct BroadcastsOnAnyThread<Obs, std::void_t<decltype(Obs::broadcasts_on_any_thread)>>
     : std::bool_constant<Obs::broadcasts_on_any_thread> {};
-}  // namespace detail
 
-namespace detail {
 /// Access to a Driver's internals for the library's own tests (tests/driver_test.cpp); not an
 /// interface: specialised nowhere in the library.
 template <class D>
@@ -1784,8 +1782,9 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
   /// Where the slots split (first[1], first[2]; 0, 0 if the problem does not split usefully):
   /// a slot is in a lane's interior if everything its instants can read or write - its own
   /// record, its G^a-neighbours, its constraints and their members (a real agent), its members
-  /// (a constraint) - lies on its side of the middle slot; each interior reaches from its end
-  /// of the slots to its first slot that is not.
+  /// (a constraint) - lies on its side of the cut's slot (split_mid(): the middle one unless
+  /// balance_lanes() moved it); each interior reaches from its end of the slots to its first
+  /// slot that is not.
   std::pair<std::size_t, std::size_t> split_plan() const {
     const std::size_t N = static_cast<std::size_t>(n() + m()), mid = split_mid();
     // Each constraint's members' slot range first (O(entries), not O(entries x row size)).
