@@ -910,28 +910,21 @@ struct StoppingAnywhere : Stopping {
 // where it throws on a worker.
 TEST(Partition, AnObserverThatStopsTheRunSeesTheSameBroadcasts) {
   const Chain c = chain(300, 17);
-  std::vector<Stopping> seen(2);
-  for (int k = 0; k < 2; ++k) {
+  auto stopped_run = [&](auto& obs, int threads) {
     DriverOptions opt = etopt_test::optimisation_only();
-    opt.threads = k + 1;
-    opt.partition = DriverOptions::Partition::always;
-    std::vector<etopt::Agent<LinearPlant>> agents = etopt_test::plain_agents(c.x0);
-    const Index N = c.problem.n() + c.problem.m();
-    Driver<LinearPlant> d(c.problem, c.graph, Trigger<double>(c.tp, N), std::move(agents), opt);
-    seen[k].budget = 30011;
-    EXPECT_THROW(d.run(5.0, 0.05, seen[k]), Stop);
-  }
-  StoppingAnywhere anywhere;
-  {
-    DriverOptions opt = etopt_test::optimisation_only();
-    opt.threads = 2;
+    opt.threads = threads;
     opt.partition = DriverOptions::Partition::always;
     const Index N = c.problem.n() + c.problem.m();
     Driver<LinearPlant> d(c.problem, c.graph, Trigger<double>(c.tp, N),
                           etopt_test::plain_agents(c.x0), opt);
-    anywhere.budget = 30011;
-    EXPECT_THROW(d.run(5.0, 0.05, anywhere), Stop);
-  }
+    obs.budget = 30011;
+    EXPECT_THROW(d.run(5.0, 0.05, obs), Stop);
+  };
+  std::vector<Stopping> seen(2);
+  for (int k = 0; k < 2; ++k)
+    stopped_run(seen[k], k + 1);
+  StoppingAnywhere anywhere;
+  stopped_run(anywhere, 2);
   for (const Stopping* s : std::vector<const Stopping*>{&seen[1], &anywhere}) {
     ASSERT_EQ(s->broadcasts.size(), 30011u);
     EXPECT_EQ(s->sample_times, seen[0].sample_times);

@@ -2041,7 +2041,6 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     std::vector<LoggedKink>().swap(batch_log_);
     split_on_ = true;
     restart_ids();
-    ++stats_.runs;
     // A phase's first window: ~1 / 4096 of what is left (then halved or doubled by phase).
     if (!(window_ > 0 && window_ < horizon_ - t_)) window_ = (horizon_ - t_) / 4096;
     return true;
@@ -2095,7 +2094,6 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     split_at_ = at;
     split_planned_ = true;
     split_begin();
-    --stats_.runs;  // (counted again by split_begin())
     ++stats_.recuts;
   }
   /// run()'s loop, partitioned: phases of the two lanes side by side, each followed by one
@@ -2113,6 +2111,7 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     } const rejoin{this};
     lanes_[0].defer = &handed_;
     const auto caller = std::this_thread::get_id();
+    ++stats_.runs;
     stretch_ = 0;
     balance_phases_ = 0;
     lanes_[0].busy = lanes_[1].busy = {};
