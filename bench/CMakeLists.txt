@@ -79,8 +79,9 @@ if(TARGET etopt_sim)
                        PASS_REGULAR_EXPRESSION "outputs identical on 1 and 2 threads")
 endif()
 
-# cache_misses.sh once at a tiny size, where valgrind is installed (it is not a dependency of
-# the project; bench/README.md, "How the table was produced", says how to get it).
+# cache_misses.sh once at a tiny size, and the work per broadcast at two n, where valgrind is
+# installed (tools/install-deps.sh installs it for CI; the library and the simulator do not
+# need it).
 find_program(ETOPT_VALGRIND valgrind)
 if(ETOPT_VALGRIND)
   add_test(NAME bench_cache_misses_smoke
@@ -88,4 +89,11 @@ if(ETOPT_VALGRIND)
                    --t0 0.5 --t1 1 -- W3 --n 50 --physical exact)
   set_tests_properties(bench_cache_misses_smoke PROPERTIES LABELS bench TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "ll_misses_per_broadcast=[0-9]")
+  # The work per broadcast must not grow with n (issue 5): W3's instructions per broadcast at
+  # n = 3000 within 1.5x of those at n = 100 (1.09x now; an O(n) loop per broadcast gives ~9x).
+  add_test(NAME bench_work_per_broadcast_flat_in_n
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/work_scaling.sh --bench $<TARGET_FILE:bench_run>
+                   --sizes "100 3000" --t0 0.2 --t1 0.4 --max-ratio 1.5 -- W3 --physical off)
+  set_tests_properties(bench_work_per_broadcast_flat_in_n PROPERTIES LABELS bench TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "verdict=within")
 endif()

@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libboost-dev
   libyaml-cpp-dev libmuparser-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  valgrind  # the bench label's cachegrind checks (bench/work_scaling.sh, bench/cache_misses.sh)
   python3 python3-matplotlib python3-yaml
 )
 as_root=()
