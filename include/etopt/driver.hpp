@@ -2477,7 +2477,13 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
   Trigger<double> trigger_;
   std::vector<AgentType> agents_;
   DriverOptions options_;
-  std::vector<VirtualAgent<double>> virt_;
+  /// A constraint's line on a cache line of its own (64 bytes; a vector's storage is only
+  /// 16-byte aligned otherwise, and a broadcast's rebase and count then straddle two lines).
+  struct alignas(64) VirtualLine : VirtualAgent<double> {
+    using VirtualAgent<double>::VirtualAgent;
+  };
+  static_assert(sizeof(VirtualLine) == 64, "one cache line per constraint");
+  std::vector<VirtualLine> virt_;
   /// Keyed by slot (Topology), so that agent i's and constraint i's leaves are siblings and a
   /// broadcast's agents and rows share the lines of their paths.
   detail::EventTree queue_;
