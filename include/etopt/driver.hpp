@@ -45,6 +45,7 @@
 #include <mutex>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <tuple>
@@ -1694,7 +1695,9 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
   /// would need its ids restarted (only the serial side may clear them).
   struct BorderHit {};
   void need(const Lane& L, Index a) const {
-    if (queue_slot(a) - L.base_slot >= L.end_slot - L.base_slot) throw BorderHit{};
+    // By id, not by slot: two unsigned compares instead of the slot's branches on the kind.
+    const auto k = static_cast<std::size_t>(a);
+    if (!((k - L.agent_lo < L.agents) | (k - L.row_lo < L.rows))) throw BorderHit{};
   }
   detail::BroadcastLine<double> line_of(Index a) const {
     if (a < n()) return agents_[static_cast<std::size_t>(a)].line();
@@ -2015,6 +2018,21 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
       L.queue = &split_.part[2 * k];
       L.base_slot = first[2 * k];
       L.end_slot = first[2 * k + 1];
+      // The interior by id (need()): one range of agents and one of constraints, since slots
+      // increase with the id within each kind (Topology).
+      const auto range = [&L, this](Index from, Index to, std::size_t& lo, std::size_t& len) {
+        lo = static_cast<std::size_t>(to);
+        len = 0;
+        for (Index a = from; a < to; ++a) {
+          if (queue_slot(a) - L.base_slot >= L.end_slot - L.base_slot) continue;
+          if (len == 0) lo = static_cast<std::size_t>(a);
+          if (static_cast<std::size_t>(a) != lo + len)
+            throw std::logic_error("driver: a lane's interior is not one range of ids");
+          ++len;
+        }
+      };
+      range(0, n(), L.agent_lo, L.agents);
+      range(n(), n() + m(), L.row_lo, L.rows);
       if (L.sort.bound() != N) L.sort = detail::SweepSort(N);
     }
     // The lanes' plants: agent slots are increasing in the agent id (Topology), so those below
@@ -2572,6 +2590,9 @@ class Driver {  // NOLINT(clang-analyzer-optin.performance.Padding)
     // ---- a lane of the partitioned loop ----
     detail::EventTree* queue = nullptr;       ///< its interior's queue, by slot - base_slot
     std::size_t base_slot = 0, end_slot = 0;  ///< its interior: slots [base_slot, end_slot)
+    /// The same interior by id: agents [agent_lo, agent_lo + agents), constraints [row_lo,
+    /// row_lo + rows) (slots increase with the id within each kind, so each is one range).
+    std::size_t agent_lo = 0, agents = 0, row_lo = 0, rows = 0;
     /// An id's state before the lane's current instants wrote it (one per id and instant;
     /// 128 bytes, two cache lines: with all of Hot and its alignment, 192).
     struct Saved {
